@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.24)
+
+project(
+  sensorimotor
+  VERSION 0.1.0
+  DESCRIPTION "Developmental sensorimotor algorithms for robots: motion saliency, log-polar blobs, visuomotor memory, servoing, EM segmentation, naive-Bayes saliency, egomotion, topological navigation"
+  HOMEPAGE_URL "https://github.com/sensorimotor/sensorimotor"
+  LANGUAGES CXX)
+
+# Options exist only for the top-level project: a consumer using add_subdirectory gets
+# just the library targets.
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(SENSORIMOTOR_IS_TOP_LEVEL ON)
+else()
+  set(SENSORIMOTOR_IS_TOP_LEVEL OFF)
+endif()
+
+option(SENSORIMOTOR_BUILD_TESTS "Build the gtest suite and the consumer tests" ${SENSORIMOTOR_IS_TOP_LEVEL})
+option(SENSORIMOTOR_BUILD_BENCHMARKS "Build the Google Benchmark binary sensorimotor_bench" ${SENSORIMOTOR_IS_TOP_LEVEL})
+option(SENSORIMOTOR_BUILD_EXAMPLES "Build the example programs and the testbed" ${SENSORIMOTOR_IS_TOP_LEVEL})
+option(SENSORIMOTOR_BUILD_DOCS "Add the 'docs' target (needs doxygen)" ${SENSORIMOTOR_IS_TOP_LEVEL})
+option(SENSORIMOTOR_INSTALL "Generate the install and export rules" ${SENSORIMOTOR_IS_TOP_LEVEL})
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(sensorimotorDependencies)
+include(sensorimotorModule)
+
+# The umbrella target: links every module.
+add_library(sensorimotor INTERFACE)
+add_library(sensorimotor::sensorimotor ALIAS sensorimotor)
+target_compile_features(sensorimotor INTERFACE cxx_std_17)
+
+# One line per module: name, compiled sources (none = header-only), modules it uses.
+sensorimotor_add_module(core SOURCES src/core/image.cpp)
+sensorimotor_add_module(robot DEPENDS core)
+
+# The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.
+if(SENSORIMOTOR_BUILD_EXAMPLES OR SENSORIMOTOR_BUILD_TESTS OR SENSORIMOTOR_BUILD_BENCHMARKS)
+  add_subdirectory(examples/testbed)
+endif()
+
+if(SENSORIMOTOR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(SENSORIMOTOR_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+if(SENSORIMOTOR_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(SENSORIMOTOR_BUILD_DOCS)
+  add_subdirectory(docs)
+endif()
+
+if(SENSORIMOTOR_INSTALL)
+  include(sensorimotorInstall)
+endif()

@@ -1,0 +1,16 @@
+# One Google Benchmark binary for every module: benchmarks/*_bench.cpp.
+find_package(benchmark REQUIRED)
+
+file(GLOB SENSORIMOTOR_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp")
+add_executable(sensorimotor_bench main.cpp ${SENSORIMOTOR_BENCH_SOURCES})
+target_link_libraries(sensorimotor_bench PRIVATE sensorimotor::sensorimotor sensorimotor::testbed benchmark::benchmark)
+target_compile_options(sensorimotor_bench PRIVATE ${SENSORIMOTOR_WARNINGS})
+
+# Every benchmark checks its own output; this runs each once (no timing claims) so a wrong
+# kernel fails the test suite too.
+if(SENSORIMOTOR_BUILD_TESTS)
+  add_test(NAME bench.outputs_checked
+           COMMAND sensorimotor_bench --benchmark_min_time=0 --benchmark_repetitions=1
+                   --benchmark_report_aggregates_only=false)
+  set_tests_properties(bench.outputs_checked PROPERTIES LABELS bench)
+endif()

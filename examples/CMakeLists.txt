@@ -1,0 +1,23 @@
+# Example programs, one folder each (examples/NN_name/main.cpp). Each takes `--out <dir>`
+# for the pictures it writes; `./scripts/dev demo` runs them all with --out build/demo.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+
+set(SENSORIMOTOR_EXAMPLE_FILES "")
+file(GLOB example_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/[0-9][0-9]_*")
+list(SORT example_dirs)
+foreach(dir IN LISTS example_dirs)
+  if(NOT EXISTS "${dir}/main.cpp")
+    continue()
+  endif()
+  get_filename_component(name "${dir}" NAME)
+  file(GLOB sources CONFIGURE_DEPENDS "${dir}/*.cpp")
+  add_executable(example_${name} ${sources})
+  set_target_properties(example_${name} PROPERTIES OUTPUT_NAME ${name})
+  target_link_libraries(example_${name} PRIVATE sensorimotor::sensorimotor sensorimotor::testbed opencv_imgcodecs opencv_videoio)
+  target_compile_options(example_${name} PRIVATE ${SENSORIMOTOR_WARNINGS})
+  list(APPEND SENSORIMOTOR_EXAMPLE_FILES "$<TARGET_FILE:example_${name}>")
+endforeach()
+
+# The list of example programs, one path a line, for scripts/dev demo.
+list(JOIN SENSORIMOTOR_EXAMPLE_FILES "\n" example_lines)
+file(GENERATE OUTPUT "${PROJECT_BINARY_DIR}/examples.txt" CONTENT "${example_lines}\n")

@@ -1,0 +1,7 @@
+#pragma once
+/// \file
+/// testbed: deterministic implementations of the robot interfaces over synthetic worlds,
+/// for tests, examples and benchmarks. Not installed; modules never include it.
+
+#include <sensorimotor/testbed/clock.hpp>
+#include <sensorimotor/testbed/recorded.hpp>

@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# sensorimotor_add_tests(<module> [LIBS <target>...]): one gtest binary per test folder,
+# tests/<module>/*_test.cpp, linked with sensorimotor::<module>, the testbed and gtest_main.
+function(sensorimotor_add_tests module)
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "" "LIBS")
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp")
+  if(NOT sources)
+    message(FATAL_ERROR "sensorimotor_add_tests(${module}): no tests/${module}/*_test.cpp")
+  endif()
+  set(target sensorimotor_${module}_tests)
+  add_executable(${target} ${sources})
+  target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
+  target_link_libraries(${target} PRIVATE sensorimotor::${module} sensorimotor::testbed ${ARG_LIBS}
+                                          GTest::gtest GTest::gtest_main)
+  target_compile_options(${target} PRIVATE ${SENSORIMOTOR_WARNINGS})
+  target_compile_definitions(${target} PRIVATE SENSORIMOTOR_TEST_PROJECT_VERSION="${PROJECT_VERSION}")
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${module}." PROPERTIES LABELS ${module})
+endfunction()
+
+sensorimotor_add_tests(core)
+sensorimotor_add_tests(robot)
+sensorimotor_add_tests(testbed)
+
+add_subdirectory(consumer)

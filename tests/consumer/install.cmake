@@ -1,0 +1,17 @@
+# Installs the build BUILD_DIR into a fresh PREFIX and clears the consumers' WORK folder.
+file(REMOVE_RECURSE "${PREFIX}" "${WORK}")
+execute_process(COMMAND "${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${PREFIX}"
+                RESULT_VARIABLE result)
+if(NOT result EQUAL 0)
+  message(FATAL_ERROR "cmake --install failed: ${result}")
+endif()
+foreach(file IN ITEMS include/sensorimotor/core.hpp include/sensorimotor/robot/camera.hpp)
+  if(NOT EXISTS "${PREFIX}/${file}")
+    message(FATAL_ERROR "not installed: ${file}")
+  endif()
+endforeach()
+file(GLOB_RECURSE configs "${PREFIX}/*/sensorimotorConfig.cmake")
+file(GLOB_RECURSE pcs "${PREFIX}/*/sensorimotor.pc")
+if(NOT configs OR NOT pcs)
+  message(FATAL_ERROR "package files not installed: config='${configs}' pc='${pcs}'")
+endif()
