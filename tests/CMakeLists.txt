@@ -19,8 +19,14 @@ function(sensorimotor_add_tests module)
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${module}." PROPERTIES LABELS ${module})
 endfunction()
 
-sensorimotor_add_tests(core)
-sensorimotor_add_tests(robot)
+# Every module's folder tests/<module>/, plus tests/testbed/ (the synthetic robot itself).
+get_property(modules GLOBAL PROPERTY SENSORIMOTOR_MODULES)
+foreach(module IN LISTS modules)
+  if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${module}")
+    message(FATAL_ERROR "module '${module}' has no tests/${module}/ folder")
+  endif()
+  sensorimotor_add_tests(${module})
+endforeach()
 sensorimotor_add_tests(testbed)
 
 add_subdirectory(consumer)
