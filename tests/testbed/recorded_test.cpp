@@ -120,3 +120,22 @@ TEST(RecordedJointGroup, RejectsBadInput) {
   SM_EXPECT_INVALID(joints.command_velocities(vec({0.0, std::numeric_limits<double>::infinity()})),
                     "command_velocities", "dq");
 }
+
+TEST(TexturedBackground, DeterministicTexturedAndDistinctPerSeed) {
+  const cv::Mat a = tb::textured_background({320, 240}, 5);
+  const cv::Mat b = tb::textured_background({320, 240}, 5);
+  const cv::Mat c = tb::textured_background({320, 240}, 6);
+  ASSERT_EQ(a.type(), CV_8UC3);
+  ASSERT_EQ(a.size(), cv::Size(320, 240));
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a, c, cv::NORM_L1) / static_cast<double>(a.total()), 5.0);
+  // Textured: neighbouring pixels differ, and the image is not flat at large scale.
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(a, mean, stddev);
+  EXPECT_GT(stddev[0], 8.0);
+  cv::Mat dx;
+  cv::absdiff(a.colRange(1, a.cols), a.colRange(0, a.cols - 1), dx);
+  EXPECT_GT(cv::mean(dx)[0], 1.0);
+  SM_EXPECT_INVALID(tb::textured_background({0, 10}, 1), "textured_background", "size");
+  SM_EXPECT_INVALID(tb::textured_background({10, 10}, 1, -1.0), "textured_background", "grain");
+}

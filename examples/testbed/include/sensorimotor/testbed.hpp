@@ -5,3 +5,4 @@
 
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/recorded.hpp>
+#include <sensorimotor/testbed/texture.hpp>
