@@ -1,0 +1,127 @@
+#pragma once
+/// \file
+/// The body-definition world of 000 §IV: a pan/tilt head camera looking at a planar arm.
+
+#include <sensorimotor/robot/camera.hpp>
+#include <sensorimotor/robot/clock.hpp>
+#include <sensorimotor/robot/joint_group.hpp>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <vector>
+
+namespace sensorimotor::testbed {
+
+/// A synthetic robot for body definition: a 2-joint head (pan, tilt) carrying a 320×240
+/// camera, a planar 3-joint arm (shoulder, elbow, wrist) drawn as coloured links over a
+/// textured wall, an optional person moving a green ball, camera noise and flicker.
+///
+/// Geometry (all in px of an 800×600 "wall" image W, x right, y down):
+/// - The camera sees the window of W centred at c = (400 + k·pan, 300 − k·tilt), k = 400 px/rad,
+///   pan ∈ [−0.6, 0.6] rad, tilt ∈ [−0.45, 0.45] rad (a pan/tilt head looking at a far plane).
+/// - The shoulder is fixed at S = (330, 560). Link directions are absolute angles from "up"
+///   (−y), clockwise positive: φ1 = q0, φ2 = q0 + q1, φ3 = q0 + q1 + q2, with link lengths
+///   170 (upper arm), 140 (forearm), 45 (hand) px; p_elbow = S + 170 (sin φ1, −cos φ1), etc.
+///   Limits q0 ∈ [−1, 1], q1 ∈ [−0.2, 2], q2 ∈ [−1.2, 1.2] rad.
+/// - Joints obey velocity commands (rad/s, saturated at max_joint_speed) and position
+///   commands (moved toward at max_joint_speed); positions stop at the limits.
+/// - The distractor (a green ball of radius 16 px held by a person's forearm, 22 px wide,
+///   reaching from 140 px to the lower right of the ball) either wanders between random points of the arm's workspace
+///   at 80–220 px/s with pauses, or mirrors the hand: ball = hand reflected about the vertical
+///   line x = 500, so it moves exactly as fast as the hand. It is drawn in front of the
+///   arm (it passes between the camera and the arm).
+/// Every grab() renders the scene at clock.now() and keeps the ground-truth body mask of that
+/// frame (arm, glove, held stick; minus what the person occludes).
+class ArmWorld {
+ public:
+  enum class Distractor { none, random, mirroring };
+  enum class Hand { bare, glove, stick };
+
+  struct Params {
+    std::uint64_t seed = 1;
+    Distractor distractor = Distractor::none;
+    Hand hand = Hand::bare;
+    double noise_sigma = 2.0;       ///< camera noise, grey levels (per channel, Gaussian)
+    double flicker_sigma = 0.015;   ///< relative illumination gain noise per frame
+    double max_joint_speed = 1.5;   ///< rad/s
+    void validate() const;
+  };
+
+  static constexpr int kHeadJoints = 2;
+  static constexpr int kArmJoints = 3;
+  static inline const cv::Size kViewSize{320, 240};
+  static inline const cv::Size kWallSize{800, 600};
+
+  /// \param clock time source; must outlive the world. Joints start at the middle of their range.
+  ArmWorld(robot::Clock& clock, const Params& params);
+  ~ArmWorld();
+  ArmWorld(const ArmWorld&) = delete;
+  ArmWorld& operator=(const ArmWorld&) = delete;
+
+  [[nodiscard]] robot::Camera& camera();
+  [[nodiscard]] robot::JointGroup& head();
+  [[nodiscard]] robot::JointGroup& arm();
+
+  /// Ground truth of the last frame grab() returned: 255 where the pixel shows the robot's
+  /// body (arm links, hand, glove, stick), CV_8UC1 320×240. Empty before the first grab.
+  [[nodiscard]] const cv::Mat& body_mask() const { return body_mask_; }
+
+  /// Ground truth of the last frame: 255 where the person or the ball is visible.
+  [[nodiscard]] const cv::Mat& distractor_mask() const { return distractor_mask_; }
+
+  /// Hand tip (end of the hand, or of the stick) in view pixels of the current head pose;
+  /// may lie outside the view.
+  [[nodiscard]] cv::Point2d hand_in_view();
+
+  /// Centre of the distractor ball in view pixels of the current head pose (meaningful only
+  /// with a distractor; may lie outside the view).
+  [[nodiscard]] cv::Point2d ball_in_view();
+
+  /// Renders the scene for the given postures at the current time without changing the
+  /// world (used to show an "actual" image for a commanded posture). Also returns the mask.
+  [[nodiscard]] cv::Mat render_at(const Eigen::VectorXd& head_q, const Eigen::VectorXd& arm_q, cv::Mat* body = nullptr);
+
+  /// Moves every joint and the ball forward to clock.now().
+  void sync();
+
+ private:
+  struct Joints;
+  class Camera;
+  class JointGroup;
+  friend class Camera;
+  friend class JointGroup;
+
+  cv::Mat render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& arm_q, cv::Mat& body, cv::Mat& other,
+                 bool add_noise);
+  void step_ball(double dt);
+  [[nodiscard]] cv::Point2d view_origin(const Eigen::VectorXd& head_q) const;
+
+  robot::Clock* clock_;
+  Params params_;
+  cv::Mat wall_;
+  std::unique_ptr<Joints> head_joints_, arm_joints_;
+  std::unique_ptr<Camera> camera_;
+  std::unique_ptr<JointGroup> head_group_, arm_group_;
+  double synced_ = 0.0;
+  double last_stamp_ = -1.0;
+  std::mt19937_64 rng_;
+  cv::Point2d ball_;
+  cv::Point2d ball_target_;
+  double ball_speed_ = 0.0;
+  double ball_pause_ = 0.0;
+  std::vector<cv::Mat> noise_up_, noise_down_;
+  cv::Mat frame_, body_mask_, distractor_mask_;
+};
+
+/// Absolute positions of the arm's joints in wall pixels: shoulder, elbow, wrist, hand tip.
+struct ArmPoints {
+  cv::Point2d shoulder, elbow, wrist, tip;
+};
+[[nodiscard]] ArmPoints arm_points(const Eigen::VectorXd& arm_q);
+
+}  // namespace sensorimotor::testbed

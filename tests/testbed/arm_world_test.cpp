@@ -1,0 +1,191 @@
+#include <sensorimotor/testbed.hpp>
+
+#include <sensorimotor_test.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace tb = sensorimotor::testbed;
+
+namespace {
+
+Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) out[i++] = x;
+  return out;
+}
+
+double distance_to_segment(cv::Point2d p, cv::Point2d a, cv::Point2d b) {
+  const cv::Point2d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / ab.dot(ab), 0.0, 1.0);
+  const cv::Point2d d = p - (a + t * ab);
+  return std::hypot(d.x, d.y);
+}
+
+tb::ArmWorld::Params quiet(tb::ArmWorld::Distractor d = tb::ArmWorld::Distractor::none) {
+  tb::ArmWorld::Params p;
+  p.seed = 11;
+  p.noise_sigma = 0.0;
+  p.flicker_sigma = 0.0;
+  p.distractor = d;
+  return p;
+}
+
+}  // namespace
+
+TEST(ArmWorld, ArmPointsFollowTheClosedForm) {
+  const tb::ArmPoints up = tb::arm_points(vec({0.0, 0.0, 0.0}));
+  EXPECT_NEAR(up.elbow.x, up.shoulder.x, 1e-12);
+  EXPECT_NEAR(up.elbow.y, up.shoulder.y - 170.0, 1e-12);
+  EXPECT_NEAR(up.tip.y, up.shoulder.y - 355.0, 1e-12);
+  // Shoulder at +90 degrees (clockwise from up) points the whole arm along +x.
+  const tb::ArmPoints right = tb::arm_points(vec({M_PI / 2, 0.0, 0.0}));
+  EXPECT_NEAR(right.tip.x, right.shoulder.x + 355.0, 1e-9);
+  EXPECT_NEAR(right.tip.y, right.shoulder.y, 1e-9);
+  // Elbow bent by +90 degrees from vertical upper arm: forearm along +x.
+  const tb::ArmPoints bent = tb::arm_points(vec({0.0, M_PI / 2, 0.0}));
+  EXPECT_NEAR(bent.wrist.x, bent.elbow.x + 140.0, 1e-9);
+  EXPECT_NEAR(bent.wrist.y, bent.elbow.y, 1e-9);
+  SM_EXPECT_INVALID((void)tb::arm_points(vec({0.0})), "arm_points", "arm_q");
+}
+
+TEST(ArmWorld, VelocityCommandsIntegrateSaturateAndStopAtLimits) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet());
+  const Eigen::VectorXd q0 = world.arm().positions();
+  EXPECT_NEAR(q0[1], 0.9, 1e-12);  // mid-range of [-0.2, 2]
+  world.arm().command_velocities(vec({0.3, -0.2, 5.0}));
+  clock.advance(1.0);
+  const Eigen::VectorXd q1 = world.arm().positions();
+  EXPECT_NEAR(q1[0] - q0[0], 0.3, 1e-9);
+  EXPECT_NEAR(q1[1] - q0[1], -0.2, 1e-9);
+  EXPECT_NEAR(q1[2], 1.2, 1e-9);  // 5 rad/s saturated at 1.5 rad/s, then held at the upper limit
+  EXPECT_NEAR(world.arm().velocities()[0], 0.3, 1e-9);
+  EXPECT_NEAR(world.arm().velocities()[2], 0.0, 1e-12);
+}
+
+TEST(ArmWorld, PositionCommandsAreReachedAtMaximumSpeed) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet());
+  world.head().command_positions(vec({0.3, -0.15}));
+  clock.advance(0.1);
+  EXPECT_NEAR(world.head().positions()[0], 0.15, 1e-9);  // 1.5 rad/s for 0.1 s
+  clock.advance(0.2);
+  EXPECT_NEAR(world.head().positions()[0], 0.3, 1e-9);
+  EXPECT_NEAR(world.head().positions()[1], -0.15, 1e-9);
+  EXPECT_NEAR(world.head().velocities().norm(), 0.0, 1e-9);
+}
+
+TEST(ArmWorld, BodyMaskCoversExactlyTheArmPixels) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet());
+  clock.advance(0.1);
+  const auto frame = world.camera().grab();
+  ASSERT_TRUE(frame.has_value());
+  ASSERT_EQ(frame->image.size(), cv::Size(320, 240));
+  const cv::Mat& body = world.body_mask();
+  ASSERT_EQ(body.type(), CV_8UC1);
+  const int body_pixels = cv::countNonZero(body);
+  EXPECT_GT(body_pixels, 3000);
+  // The scene without the arm differs from the frame exactly on the body pixels.
+  tb::DeterministicClock clock2;
+  tb::ArmWorld far(clock2, quiet());
+  Eigen::VectorXd away = vec({-1.0, -0.2, -1.2});  // arm folded down-left, out of view
+  cv::Mat far_body;
+  const cv::Mat background = far.render_at(world.head().positions(), away, &far_body);
+  ASSERT_EQ(cv::countNonZero(far_body), 0);
+  cv::Mat diff;
+  cv::absdiff(frame->image, background, diff);
+  std::vector<cv::Mat> channels;
+  cv::split(diff, channels);
+  const cv::Mat changed = (channels[0] | channels[1] | channels[2]) > 0;
+  cv::Mat outside_body_changed = changed & ~body;
+  EXPECT_EQ(cv::countNonZero(outside_body_changed), 0);
+  EXPECT_GT(cv::countNonZero(changed & body), body_pixels * 9 / 10);
+}
+
+TEST(ArmWorld, PanShiftsTheViewBy400PixelsPerRadian) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet());
+  const Eigen::VectorXd away = vec({-1.0, -0.2, -1.2});
+  const cv::Mat a = world.render_at(vec({0.0, 0.0}), away);
+  const cv::Mat b = world.render_at(vec({0.1, 0.0}), away);  // 40 px to the right
+  const cv::Mat c = world.render_at(vec({0.0, 0.05}), away);  // tilt up: 20 px up
+  EXPECT_EQ(cv::norm(a.colRange(40, 320), b.colRange(0, 280), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.rowRange(0, 220), c.rowRange(20, 240), cv::NORM_INF), 0.0);
+}
+
+TEST(ArmWorld, MirroringBallReflectsTheHand) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet(tb::ArmWorld::Distractor::mirroring));
+  world.arm().command_velocities(vec({0.2, 0.1, -0.3}));
+  for (int i = 0; i < 5; ++i) {
+    clock.advance(0.2);
+    const cv::Point2d hand = world.hand_in_view();
+    const cv::Point2d ball = world.ball_in_view();
+    // Reflection about wall x = 500, i.e. view x = 500 - origin_x; the head is at pan 0 so
+    // origin_x = 400 - 160 = 240.
+    EXPECT_NEAR(ball.x, 2.0 * (500.0 - 240.0) - hand.x, 1e-9);
+    EXPECT_NEAR(ball.y, hand.y, 1e-9);
+  }
+}
+
+TEST(ArmWorld, RandomBallMovesAtArmLikeSpeedsAndOccludesTheArm) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet(tb::ArmWorld::Distractor::random));
+  cv::Point2d last = world.ball_in_view();
+  double max_speed = 0.0;
+  int moving = 0, in_view = 0, occluding = 0;
+  for (int i = 0; i < 600; ++i) {  // 60 s at 10 Hz
+    clock.advance(0.1);
+    const cv::Point2d ball = world.ball_in_view();
+    const double speed = std::hypot(ball.x - last.x, ball.y - last.y) / 0.1;
+    max_speed = std::max(max_speed, speed);
+    moving += speed > 20.0;
+    last = ball;
+    (void)world.camera().grab();
+    in_view += cv::countNonZero(world.distractor_mask()) > 200;
+    // The ball passes in front of the forearm or the hand (pan 0: view origin (240, 180)).
+    const tb::ArmPoints arm = tb::arm_points(world.arm().positions());
+    const cv::Point2d origin(240.0, 180.0);
+    occluding += distance_to_segment(ball, arm.elbow - origin, arm.wrist - origin) < 20.0 ||
+                 distance_to_segment(ball, arm.wrist - origin, arm.tip - origin) < 20.0;
+  }
+  EXPECT_LE(max_speed, 221.0);
+  EXPECT_GT(moving, 300);
+  EXPECT_GT(in_view, 450);
+  EXPECT_GT(occluding, 0);
+}
+
+TEST(ArmWorld, SameSeedSameFramesAndTimeMustAdvance) {
+  auto run = [](std::uint64_t seed) {
+    tb::DeterministicClock clock;
+    tb::ArmWorld::Params p;
+    p.seed = seed;
+    p.distractor = tb::ArmWorld::Distractor::random;
+    tb::ArmWorld world(clock, p);
+    world.arm().command_velocities(vec({0.2, 0.2, 0.2}));
+    cv::Mat last;
+    for (int i = 0; i < 5; ++i) {
+      clock.advance(0.1);
+      last = world.camera().grab()->image.clone();
+    }
+    return last;
+  };
+  EXPECT_EQ(cv::norm(run(4), run(4), cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(run(4), run(5), cv::NORM_L1), 0.0);
+
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet());
+  clock.advance(0.1);
+  (void)world.camera().grab();
+  SM_EXPECT_INVALID((void)world.camera().grab(), "grab", "clock.now()");
+  SM_EXPECT_INVALID(world.arm().command_velocities(vec({0.0})), "ArmWorld::arm()::command_velocities", "dq");
+  SM_EXPECT_INVALID(world.head().command_positions(vec({0.0, NAN})), "ArmWorld::head()::command_positions", "q");
+  tb::ArmWorld::Params bad;
+  bad.max_joint_speed = 0.0;
+  SM_EXPECT_INVALID(tb::ArmWorld(clock, bad), "ArmWorld::Params", "max_joint_speed");
+}
