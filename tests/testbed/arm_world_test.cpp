@@ -187,5 +187,5 @@ TEST(ArmWorld, SameSeedSameFramesAndTimeMustAdvance) {
   SM_EXPECT_INVALID(world.head().command_positions(vec({0.0, NAN})), "ArmWorld::head()::command_positions", "q");
   tb::ArmWorld::Params bad;
   bad.max_joint_speed = 0.0;
-  SM_EXPECT_INVALID(tb::ArmWorld(clock, bad), "ArmWorld::Params", "max_joint_speed");
+  SM_EXPECT_INVALID((void)tb::ArmWorld(clock, bad), "ArmWorld::Params", "max_joint_speed");
 }

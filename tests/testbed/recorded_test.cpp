@@ -36,7 +36,7 @@ TEST(DeterministicClock, MovesOnlyForwardAndOnlyWhenTold) {
   EXPECT_EQ(c.now(), 3.0);
   SM_EXPECT_INVALID(clock.advance(-0.1), "DeterministicClock::advance", "dt");
   SM_EXPECT_INVALID(c.sleep_until(std::numeric_limits<double>::quiet_NaN()), "sleep_until", "t");
-  SM_EXPECT_INVALID(tb::DeterministicClock(std::numeric_limits<double>::infinity()), "DeterministicClock", "start");
+  SM_EXPECT_INVALID((void)tb::DeterministicClock(std::numeric_limits<double>::infinity()), "DeterministicClock", "start");
 }
 
 TEST(RecordedCamera, ReplaysFramesInOrderThenEnds) {
@@ -54,11 +54,11 @@ TEST(RecordedCamera, ReplaysFramesInOrderThenEnds) {
 }
 
 TEST(RecordedCamera, RejectsBadRecordings) {
-  SM_EXPECT_INVALID(tb::RecordedCamera({}), "RecordedCamera", "frames");
-  SM_EXPECT_INVALID(tb::RecordedCamera({solid(0.0, 1), solid(0.0, 2)}), "RecordedCamera", "frames[1].stamp");
-  SM_EXPECT_INVALID(tb::RecordedCamera({solid(0.0, 1), solid(1.0, 2, {4, 4})}), "frames[1].image", "8x6");
-  SM_EXPECT_INVALID(tb::RecordedCamera({robot::Frame{cv::Mat(6, 8, CV_8UC1), 0.0}}), "frames[0].image", "CV_8UC3");
-  SM_EXPECT_INVALID(tb::RecordedCamera({solid(std::numeric_limits<double>::quiet_NaN(), 1)}), "frames[0].stamp");
+  SM_EXPECT_INVALID((void)tb::RecordedCamera({}), "RecordedCamera", "frames");
+  SM_EXPECT_INVALID((void)tb::RecordedCamera({solid(0.0, 1), solid(0.0, 2)}), "RecordedCamera", "frames[1].stamp");
+  SM_EXPECT_INVALID((void)tb::RecordedCamera({solid(0.0, 1), solid(1.0, 2, {4, 4})}), "frames[1].image", "8x6");
+  SM_EXPECT_INVALID((void)tb::RecordedCamera({robot::Frame{cv::Mat(6, 8, CV_8UC1), 0.0}}), "frames[0].image", "CV_8UC3");
+  SM_EXPECT_INVALID((void)tb::RecordedCamera({solid(std::numeric_limits<double>::quiet_NaN(), 1)}), "frames[0].stamp");
 }
 
 TEST(RecordedJointGroup, InterpolatesPositionsAndDifferentiatesVelocities) {
@@ -106,12 +106,12 @@ TEST(RecordedJointGroup, RejectsBadInput) {
   tb::DeterministicClock clock;
   const auto lo = vec({-1.0, -1.0});
   const auto hi = vec({1.0, 1.0});
-  SM_EXPECT_INVALID(tb::RecordedJointGroup(clock, {}, lo, hi), "RecordedJointGroup", "samples");
-  SM_EXPECT_INVALID(tb::RecordedJointGroup(clock, {{0.0, vec({0.0})}}, lo, hi), "samples[0].q", "2 elements");
-  SM_EXPECT_INVALID(tb::RecordedJointGroup(clock, {{0.0, vec({0.0, 0.0})}, {0.0, vec({0.0, 0.0})}}, lo, hi),
+  SM_EXPECT_INVALID((void)tb::RecordedJointGroup(clock, {}, lo, hi), "RecordedJointGroup", "samples");
+  SM_EXPECT_INVALID((void)tb::RecordedJointGroup(clock, {{0.0, vec({0.0})}}, lo, hi), "samples[0].q", "2 elements");
+  SM_EXPECT_INVALID((void)tb::RecordedJointGroup(clock, {{0.0, vec({0.0, 0.0})}, {0.0, vec({0.0, 0.0})}}, lo, hi),
                     "samples[1].t");
-  SM_EXPECT_INVALID(tb::RecordedJointGroup(clock, {{0.0, vec({0.0, 0.0})}}, vec({1.0, -1.0}), hi), "lower[0]");
-  SM_EXPECT_INVALID(tb::RecordedJointGroup(clock, {{0.0, vec({0.0, 0.0})}}, lo, vec({1.0})), "upper", "2 elements");
+  SM_EXPECT_INVALID((void)tb::RecordedJointGroup(clock, {{0.0, vec({0.0, 0.0})}}, vec({1.0, -1.0}), hi), "lower[0]");
+  SM_EXPECT_INVALID((void)tb::RecordedJointGroup(clock, {{0.0, vec({0.0, 0.0})}}, lo, vec({1.0})), "upper", "2 elements");
   SM_EXPECT_INVALID(
       tb::RecordedJointGroup(clock, {{0.0, vec({0.0, std::numeric_limits<double>::quiet_NaN()})}}, lo, hi),
       "samples[0].q", "finite");
