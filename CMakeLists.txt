@@ -33,6 +33,9 @@ target_compile_features(sensorimotor INTERFACE cxx_std_17)
 # One line per module: name, compiled sources (none = header-only), modules it uses.
 sensorimotor_add_module(core SOURCES src/core/image.cpp)
 sensorimotor_add_module(robot DEPENDS core)
+sensorimotor_add_module(correlation DEPENDS core)
+sensorimotor_add_module(memory SOURCES src/memory/visuomotor_memory.cpp DEPENDS core)
+sensorimotor_add_module(motor DEPENDS core)
 
 # The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.
 if(SENSORIMOTOR_BUILD_EXAMPLES OR SENSORIMOTOR_BUILD_TESTS OR SENSORIMOTOR_BUILD_BENCHMARKS)

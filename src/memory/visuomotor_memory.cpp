@@ -1,0 +1,421 @@
+#include <sensorimotor/memory/visuomotor_memory.hpp>
+
+#include <sensorimotor/core/validate.hpp>
+
+#include <opencv2/core/persistence.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <utility>
+
+namespace sensorimotor {
+namespace {
+
+constexpr double kMaxPixel = 1e7;  // |X_s|, |crop_offset| bound: keeps cvRound and sums in int
+constexpr const char* kFormatName = "sensorimotor.VisuomotorMemory";
+
+// Squared Euclidean distance of q to each column of the d x * column-major block starting at
+// `packed`, over slots [begin, end); `<=` hands ties to the later slot.
+inline void scan(const double* packed, Eigen::Index d, const double* q, std::size_t begin, std::size_t end,
+                 double& best, std::size_t& best_slot) {
+  const double* column = packed + static_cast<std::ptrdiff_t>(begin) * d;
+  for (std::size_t j = begin; j < end; ++j, column += d) {
+    double s = 0.0;
+    for (Eigen::Index r = 0; r < d; ++r) {
+      const double t = column[r] - q[r];
+      s += t * t;
+    }
+    if (s <= best) {
+      best = s;
+      best_slot = j;
+    }
+  }
+}
+
+// The same over the concatenation of two packed blocks read in lockstep (eq. 20).
+inline void scan2(const double* packed_h, Eigen::Index dh, const double* q_h, const double* packed_a,
+                  Eigen::Index da, const double* q_a, std::size_t begin, std::size_t end, double& best,
+                  std::size_t& best_slot) {
+  const double* column_h = packed_h + static_cast<std::ptrdiff_t>(begin) * dh;
+  const double* column_a = packed_a + static_cast<std::ptrdiff_t>(begin) * da;
+  for (std::size_t j = begin; j < end; ++j, column_h += dh, column_a += da) {
+    double s = 0.0;
+    for (Eigen::Index r = 0; r < dh; ++r) {
+      const double t = column_h[r] - q_h[r];
+      s += t * t;
+    }
+    for (Eigen::Index r = 0; r < da; ++r) {
+      const double t = column_a[r] - q_a[r];
+      s += t * t;
+    }
+    if (s <= best) {
+      best = s;
+      best_slot = j;
+    }
+  }
+}
+
+void check_posture(const Eigen::VectorXd& q, Eigen::Index n, const char* function, const std::string& argument) {
+  check::vector_size(q, n, function, argument);
+  check::finite(q, function, argument);
+}
+
+void check_record(const VisuomotorRecord& r, const VisuomotorMemory::Params& p, const char* function,
+                  const std::string& prefix) {
+  const auto arg = [&prefix](const char* field) { return prefix + field; };
+  check::in_range(r.salient_point.x, -kMaxPixel, kMaxPixel, function, arg("salient_point.x"));
+  check::in_range(r.salient_point.y, -kMaxPixel, kMaxPixel, function, arg("salient_point.y"));
+  check::non_negative(r.salient_speed, function, arg("salient_speed"));
+  check::image_type(r.body_image, CV_8UC3, function, arg("body_image"));
+  check::image_type_size(r.body_mask, CV_8UC1, r.body_image.size(), function, arg("body_mask"));
+  check::in_range(r.crop_offset.x, -kMaxPixel, kMaxPixel, function, arg("crop_offset.x"));
+  check::in_range(r.crop_offset.y, -kMaxPixel, kMaxPixel, function, arg("crop_offset.y"));
+  check_posture(r.head_posture, p.head_joints, function, arg("head_posture"));
+  check_posture(r.arm_posture, p.arm_joints, function, arg("arm_posture"));
+  check::non_negative(r.arm_speed, function, arg("arm_speed"));
+  check::finite(r.time_s, function, arg("time_s"));
+  check::in_range(r.correlation, -1.0, 1.0, function, arg("correlation"));
+}
+
+// Copies `src` into the grow-only `buffer` and points `view` at the copy.
+void copy_into(const cv::Mat& src, cv::Mat& buffer, cv::Mat& view) {
+  if (buffer.empty() || buffer.type() != src.type() || src.rows > buffer.rows || src.cols > buffer.cols) {
+    buffer.create(std::max(src.rows, buffer.rows), std::max(src.cols, buffer.cols), src.type());
+  }
+  cv::Mat target = buffer(cv::Rect(0, 0, src.cols, src.rows));
+  src.copyTo(target);
+  view = target;
+}
+
+// --- FileStorage reading helpers: every missing or mistyped node is an InvalidArgument. ---
+
+constexpr const char* kLoad = "VisuomotorMemory::load";
+
+double read_real(const cv::FileNode& node, const std::string& name) {
+  if (node.empty() || !(node.isReal() || node.isInt())) check::fail(kLoad, name, "must be a number", "none");
+  return static_cast<double>(node);
+}
+
+int read_int(const cv::FileNode& node, const std::string& name) {
+  if (node.empty() || !node.isInt()) check::fail(kLoad, name, "must be an integer", "none");
+  return static_cast<int>(node);
+}
+
+cv::Mat read_mat(const cv::FileNode& node, const std::string& name) {
+  if (node.empty() || !node.isMap()) check::fail(kLoad, name, "must be a matrix", "none");
+  cv::Mat m;
+  node >> m;
+  return m;
+}
+
+Eigen::VectorXd read_vector(const cv::FileNode& node, const std::string& name) {
+  const cv::Mat m = read_mat(node, name);
+  if (m.type() != CV_64FC1 || (m.rows != 1 && !m.empty())) {
+    check::fail(kLoad, name, "must be a 1xn CV_64F matrix",
+                std::to_string(m.rows) + "x" + std::to_string(m.cols) + " " + cv::typeToString(m.type()));
+  }
+  Eigen::VectorXd v(m.cols);
+  for (int i = 0; i < m.cols; ++i) v[i] = m.at<double>(0, i);
+  return v;
+}
+
+cv::Point2d read_point2d(const cv::FileNode& node, const std::string& name) {
+  if (node.empty() || !node.isSeq() || node.size() != 2) check::fail(kLoad, name, "must be a [x, y] pair", "another node");
+  return {read_real(node[0], name + ".x"), read_real(node[1], name + ".y")};
+}
+
+cv::Point read_point(const cv::FileNode& node, const std::string& name) {
+  if (node.empty() || !node.isSeq() || node.size() != 2) check::fail(kLoad, name, "must be a [x, y] pair", "another node");
+  return {read_int(node[0], name + ".x"), read_int(node[1], name + ".y")};
+}
+
+void write_vector(cv::FileStorage& fs, const char* name, const Eigen::VectorXd& v) {
+  // A 1xn CV_64F header over the vector's storage (written, never modified).
+  const cv::Mat m(1, static_cast<int>(v.size()), CV_64F, const_cast<double*>(v.data()));
+  fs << name << m;
+}
+
+}  // namespace
+
+void VisuomotorMemory::Params::validate() const {
+  check::at_least(static_cast<long long>(capacity), 1, "VisuomotorMemory::Params::validate", "capacity");
+  check::at_least(head_joints, 1, "VisuomotorMemory::Params::validate", "head_joints");
+  check::at_least(arm_joints, 1, "VisuomotorMemory::Params::validate", "arm_joints");
+  // The packed matrices must be addressable: capacity * joints fits an Eigen::Index.
+  const long double cells = static_cast<long double>(capacity) * static_cast<long double>(head_joints + arm_joints);
+  if (cells > static_cast<long double>(std::numeric_limits<int>::max())) {
+    check::fail("VisuomotorMemory::Params::validate", "capacity * (head_joints + arm_joints)",
+                "must be <= " + std::to_string(std::numeric_limits<int>::max()), check::to_text(static_cast<double>(cells)));
+  }
+}
+
+VisuomotorMemory::VisuomotorMemory() : VisuomotorMemory(Params{}) {}
+
+VisuomotorMemory::VisuomotorMemory(const Params& params)
+    : params_((params.validate(), params)),
+      heads_(Eigen::MatrixXd::Zero(params.head_joints, static_cast<Eigen::Index>(params.capacity))),
+      arms_(Eigen::MatrixXd::Zero(params.arm_joints, static_cast<Eigen::Index>(params.capacity))),
+      slots_(params.capacity),
+      image_buffers_(params.capacity),
+      mask_buffers_(params.capacity) {
+  for (VisuomotorRecord& slot : slots_) {
+    slot.head_posture = Eigen::VectorXd::Zero(params.head_joints);
+    slot.arm_posture = Eigen::VectorXd::Zero(params.arm_joints);
+  }
+}
+
+VisuomotorMemory::VisuomotorMemory(const VisuomotorMemory& other)
+    : params_(other.params_),
+      heads_(other.heads_),
+      arms_(other.arms_),
+      slots_(other.slots_),
+      image_buffers_(other.image_buffers_.size()),
+      mask_buffers_(other.mask_buffers_.size()),
+      size_(other.size_),
+      next_(other.next_) {
+  for (std::size_t j = 0; j < image_buffers_.size(); ++j) {
+    image_buffers_[j] = other.image_buffers_[j].clone();
+    mask_buffers_[j] = other.mask_buffers_[j].clone();
+  }
+  rebind_views();
+}
+
+VisuomotorMemory& VisuomotorMemory::operator=(const VisuomotorMemory& other) {
+  if (this != &other) {
+    VisuomotorMemory copy(other);
+    *this = std::move(copy);
+  }
+  return *this;
+}
+
+// Points every slot's image views at this object's own buffers (after a deep copy).
+void VisuomotorMemory::rebind_views() {
+  for (std::size_t j = 0; j < slots_.size(); ++j) {
+    VisuomotorRecord& slot = slots_[j];
+    if (slot.body_image.empty()) continue;
+    const cv::Rect roi(0, 0, slot.body_image.cols, slot.body_image.rows);
+    slot.body_image = image_buffers_[j](roi);
+    slot.body_mask = mask_buffers_[j](roi);
+  }
+}
+
+std::size_t VisuomotorMemory::physical(std::size_t i) const {
+  const std::size_t start = full() ? next_ : 0;
+  const std::size_t j = start + i;
+  return j >= params_.capacity ? j - params_.capacity : j;
+}
+
+std::size_t VisuomotorMemory::logical(std::size_t slot) const {
+  const std::size_t start = full() ? next_ : 0;
+  return slot >= start ? slot - start : slot + params_.capacity - start;
+}
+
+// Stores a validated record. Every double gets + 0.0, which turns −0.0 into +0.0 and changes
+// nothing else: cv::FileStorage writes zeros unsigned, so this keeps save/load bit-exact.
+void VisuomotorMemory::store(const VisuomotorRecord& record) {
+  const std::size_t j = next_;
+  VisuomotorRecord& slot = slots_[j];
+  copy_into(record.body_image, image_buffers_[j], slot.body_image);
+  copy_into(record.body_mask, mask_buffers_[j], slot.body_mask);
+  slot.salient_point = {record.salient_point.x + 0.0, record.salient_point.y + 0.0};
+  slot.salient_speed = record.salient_speed + 0.0;
+  slot.crop_offset = record.crop_offset;
+  slot.head_posture.array() = record.head_posture.array() + 0.0;  // same size: no allocation
+  slot.arm_posture.array() = record.arm_posture.array() + 0.0;
+  slot.arm_speed = record.arm_speed + 0.0;
+  slot.time_s = record.time_s + 0.0;
+  slot.correlation = record.correlation + 0.0;
+  heads_.col(static_cast<Eigen::Index>(j)) = slot.head_posture;
+  arms_.col(static_cast<Eigen::Index>(j)) = slot.arm_posture;
+  next_ = j + 1 == params_.capacity ? 0 : j + 1;
+  if (size_ < params_.capacity) ++size_;
+}
+
+void VisuomotorMemory::add(const VisuomotorRecord& record) {
+  check_record(record, params_, "VisuomotorMemory::add", "record.");
+  store(record);
+}
+
+void VisuomotorMemory::clear() {
+  size_ = 0;
+  next_ = 0;
+}
+
+const VisuomotorRecord& VisuomotorMemory::record(std::size_t i) const {
+  if (i >= size_) {
+    check::fail("VisuomotorMemory::record", "i", "must be < size() = " + std::to_string(size_), std::to_string(i));
+  }
+  return slots_[physical(i)];
+}
+
+std::optional<std::size_t> VisuomotorMemory::nearest_head(const Eigen::VectorXd& q_h) const {
+  check_posture(q_h, params_.head_joints, "VisuomotorMemory::nearest_head", "q_h");
+  if (size_ == 0) return std::nullopt;
+  const std::size_t start = full() ? next_ : 0;
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t best_slot = start;
+  // Oldest to newest: [start, end of the filled part) then [0, start).
+  scan(heads_.data(), params_.head_joints, q_h.data(), start, full() ? params_.capacity : size_, best, best_slot);
+  scan(heads_.data(), params_.head_joints, q_h.data(), 0, start, best, best_slot);
+  return logical(best_slot);
+}
+
+std::optional<std::size_t> VisuomotorMemory::nearest_posture(const Eigen::VectorXd& q_h,
+                                                             const Eigen::VectorXd& q_a) const {
+  check_posture(q_h, params_.head_joints, "VisuomotorMemory::nearest_posture", "q_h");
+  check_posture(q_a, params_.arm_joints, "VisuomotorMemory::nearest_posture", "q_a");
+  if (size_ == 0) return std::nullopt;
+  const std::size_t start = full() ? next_ : 0;
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t best_slot = start;
+  scan2(heads_.data(), params_.head_joints, q_h.data(), arms_.data(), params_.arm_joints, q_a.data(), start,
+        full() ? params_.capacity : size_, best, best_slot);
+  scan2(heads_.data(), params_.head_joints, q_h.data(), arms_.data(), params_.arm_joints, q_a.data(), 0, start,
+        best, best_slot);
+  return logical(best_slot);
+}
+
+std::optional<Eigen::VectorXd> VisuomotorMemory::recall_arm(const Eigen::VectorXd& q_h_command) const {
+  check_posture(q_h_command, params_.head_joints, "VisuomotorMemory::recall_arm", "q_h_command");
+  const std::optional<std::size_t> k = nearest_head(q_h_command);  // eq. (16)-(17)
+  if (!k) return std::nullopt;
+  return slots_[physical(*k)].arm_posture;  // eq. (15)
+}
+
+bool VisuomotorMemory::anticipate(const Eigen::VectorXd& q_h_command, const Eigen::VectorXd& q_a_command,
+                                  cv::Size frame_size, Anticipation& out) const {
+  constexpr const char* function = "VisuomotorMemory::anticipate";
+  check_posture(q_h_command, params_.head_joints, function, "q_h_command");
+  check_posture(q_a_command, params_.arm_joints, function, "q_a_command");
+  if (frame_size.width <= 0 || frame_size.height <= 0) {
+    check::fail(function, "frame_size", "must be positive", check::to_text(frame_size));
+  }
+  const std::optional<std::size_t> k = nearest_posture(q_h_command, q_a_command);  // eq. (19)-(20)
+  if (!k) return false;
+  const VisuomotorRecord& r = slots_[physical(*k)];
+  out.record_index = *k;
+  out.predicted_point = r.salient_point;  // eq. (18)
+  out.image.create(frame_size, CV_8UC3);
+  out.mask.create(frame_size, CV_8UC1);
+  out.image.setTo(cv::Scalar::all(0));
+  out.mask.setTo(cv::Scalar::all(0));
+  const cv::Point top_left(cvRound(r.salient_point.x) + r.crop_offset.x, cvRound(r.salient_point.y) + r.crop_offset.y);
+  const cv::Rect placed(top_left, r.body_image.size());
+  const cv::Rect visible = placed & cv::Rect(cv::Point(0, 0), frame_size);
+  if (visible.area() > 0) {
+    const cv::Rect source(visible.tl() - top_left, visible.size());
+    r.body_image(source).copyTo(out.image(visible), r.body_mask(source));
+    r.body_mask(source).copyTo(out.mask(visible));
+  }
+  return true;
+}
+
+std::optional<Anticipation> VisuomotorMemory::anticipate(const Eigen::VectorXd& q_h_command,
+                                                         const Eigen::VectorXd& q_a_command,
+                                                         cv::Size frame_size) const {
+  Anticipation out;
+  if (!anticipate(q_h_command, q_a_command, frame_size, out)) return std::nullopt;
+  return out;
+}
+
+void VisuomotorMemory::save(const std::string& path) const {
+  // Checked first so that OpenCV does not log its own error.
+  if (!std::ofstream(path, std::ios::binary | std::ios::app)) {
+    check::fail("VisuomotorMemory::save", "path", "must name a writable YAML, JSON or XML file", "'" + path + "'");
+  }
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::WRITE);
+  } catch (const cv::Exception& e) {
+    check::fail("VisuomotorMemory::save", "path", "must name a writable YAML, JSON or XML file", "'" + path + "' (" + e.what() + ")");
+  }
+  if (!fs.isOpened()) check::fail("VisuomotorMemory::save", "path", "must name a writable YAML, JSON or XML file", "'" + path + "'");
+  fs << "format" << kFormatName;
+  fs << "version" << format_version;
+  fs << "capacity" << static_cast<int>(params_.capacity);
+  fs << "head_joints" << static_cast<int>(params_.head_joints);
+  fs << "arm_joints" << static_cast<int>(params_.arm_joints);
+  fs << "records" << "[";
+  for (std::size_t i = 0; i < size_; ++i) {
+    const VisuomotorRecord& r = record(i);
+    fs << "{";
+    fs << "salient_point" << "[" << r.salient_point.x << r.salient_point.y << "]";
+    fs << "salient_speed" << r.salient_speed;
+    fs << "crop_offset" << "[" << r.crop_offset.x << r.crop_offset.y << "]";
+    write_vector(fs, "head_posture", r.head_posture);
+    write_vector(fs, "arm_posture", r.arm_posture);
+    fs << "arm_speed" << r.arm_speed;
+    fs << "time_s" << r.time_s;
+    fs << "correlation" << r.correlation;
+    fs << "body_image" << r.body_image;
+    fs << "body_mask" << r.body_mask;
+    fs << "}";
+  }
+  fs << "]";
+  fs.release();
+}
+
+VisuomotorMemory VisuomotorMemory::load(const std::string& path) {
+  if (!std::ifstream(path, std::ios::binary)) {
+    check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "'");
+  }
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "' (" + e.what() + ")");
+  }
+  if (!fs.isOpened()) check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "'");
+  try {
+    const cv::FileNode format = fs["format"];
+    if (format.empty() || !format.isString() || format.string() != kFormatName) {
+      check::fail(kLoad, "format", std::string("must be '") + kFormatName + "'",
+                  format.isString() ? "'" + format.string() + "'" : std::string("none"));
+    }
+    const int version = read_int(fs["version"], "version");
+    if (version != format_version) {
+      check::fail(kLoad, "version", "must be " + std::to_string(format_version), std::to_string(version));
+    }
+    Params params;
+    const int capacity = read_int(fs["capacity"], "capacity");
+    check::at_least(capacity, 1, kLoad, "capacity");
+    params.capacity = static_cast<std::size_t>(capacity);
+    params.head_joints = read_int(fs["head_joints"], "head_joints");
+    params.arm_joints = read_int(fs["arm_joints"], "arm_joints");
+    check::at_least(params.head_joints, 1, kLoad, "head_joints");
+    check::at_least(params.arm_joints, 1, kLoad, "arm_joints");
+    VisuomotorMemory memory(params);
+
+    const cv::FileNode records = fs["records"];
+    if (!records.isSeq()) check::fail(kLoad, "records", "must be a sequence", records.empty() ? "none" : "another node");
+    if (records.size() > params.capacity) {
+      check::fail(kLoad, "records", "must hold at most capacity = " + std::to_string(params.capacity) + " records",
+                  std::to_string(records.size()));
+    }
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      const cv::FileNode n = records[static_cast<int>(i)];
+      const std::string p = "records[" + std::to_string(i) + "].";
+      if (!n.isMap()) check::fail(kLoad, "records[" + std::to_string(i) + "]", "must be a map", "another node");
+      VisuomotorRecord r;
+      r.salient_point = read_point2d(n["salient_point"], p + "salient_point");
+      r.salient_speed = read_real(n["salient_speed"], p + "salient_speed");
+      r.crop_offset = read_point(n["crop_offset"], p + "crop_offset");
+      r.head_posture = read_vector(n["head_posture"], p + "head_posture");
+      r.arm_posture = read_vector(n["arm_posture"], p + "arm_posture");
+      r.arm_speed = read_real(n["arm_speed"], p + "arm_speed");
+      r.time_s = read_real(n["time_s"], p + "time_s");
+      r.correlation = read_real(n["correlation"], p + "correlation");
+      r.body_image = read_mat(n["body_image"], p + "body_image");
+      r.body_mask = read_mat(n["body_mask"], p + "body_mask");
+      check_record(r, params, kLoad, p);
+      memory.store(r);
+    }
+    return memory;
+  } catch (const cv::Exception& e) {
+    check::fail(kLoad, "path", "must name a well-formed visuomotor memory file", "'" + path + "' (" + e.what() + ")");
+  }
+}
+
+}  // namespace sensorimotor
