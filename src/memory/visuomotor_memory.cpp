@@ -16,43 +16,34 @@ namespace {
 constexpr double kMaxPixel = 1e7;  // |X_s|, |crop_offset| bound: keeps cvRound and sums in int
 constexpr const char* kFormatName = "sensorimotor.VisuomotorMemory";
 
-// Squared Euclidean distance of q to each column of the d x * column-major block starting at
-// `packed`, over slots [begin, end); `<=` hands ties to the later slot.
-inline void scan(const double* packed, Eigen::Index d, const double* q, std::size_t begin, std::size_t end,
-                 double& best, std::size_t& best_slot) {
-  const double* column = packed + static_cast<std::ptrdiff_t>(begin) * d;
-  for (std::size_t j = begin; j < end; ++j, column += d) {
-    double s = 0.0;
-    for (Eigen::Index r = 0; r < d; ++r) {
-      const double t = column[r] - q[r];
-      s += t * t;
+// Nearest-posture scan over slots [begin, end). Postures are stored joint-major: joint r of
+// slot j is packed[r * stride + j], so each joint is one contiguous row over the slots and
+// the distance sum vectorises across slots. Slots go by blocks of 64 whose squared
+// distances accumulate on the stack, joint after joint (head rows, then the arm rows of
+// eq. 20 when `packed_a` is not null); then the block's minimum updates (best, best_slot),
+// `<=` handing ties to the later slot.
+void scan(const double* packed_h, Eigen::Index dh, const double* q_h, const double* packed_a, Eigen::Index da,
+          const double* q_a, std::size_t stride, std::size_t begin, std::size_t end, double& best,
+          std::size_t& best_slot) {
+  constexpr std::size_t block = 64;
+  alignas(64) double d2[block];
+  const auto accumulate = [&d2](const double* row, double q, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = row[k] - q;
+      d2[k] += t * t;
     }
-    if (s <= best) {
-      best = s;
-      best_slot = j;
-    }
-  }
-}
-
-// The same over the concatenation of two packed blocks read in lockstep (eq. 20).
-inline void scan2(const double* packed_h, Eigen::Index dh, const double* q_h, const double* packed_a,
-                  Eigen::Index da, const double* q_a, std::size_t begin, std::size_t end, double& best,
-                  std::size_t& best_slot) {
-  const double* column_h = packed_h + static_cast<std::ptrdiff_t>(begin) * dh;
-  const double* column_a = packed_a + static_cast<std::ptrdiff_t>(begin) * da;
-  for (std::size_t j = begin; j < end; ++j, column_h += dh, column_a += da) {
-    double s = 0.0;
-    for (Eigen::Index r = 0; r < dh; ++r) {
-      const double t = column_h[r] - q_h[r];
-      s += t * t;
-    }
-    for (Eigen::Index r = 0; r < da; ++r) {
-      const double t = column_a[r] - q_a[r];
-      s += t * t;
-    }
-    if (s <= best) {
-      best = s;
-      best_slot = j;
+  };
+  const Eigen::Index rows_a = packed_a != nullptr ? da : 0;
+  for (std::size_t base = begin; base < end; base += block) {
+    const std::size_t n = std::min(block, end - base);
+    std::fill(d2, d2 + n, 0.0);
+    for (Eigen::Index r = 0; r < dh; ++r) accumulate(packed_h + static_cast<std::size_t>(r) * stride + base, q_h[r], n);
+    for (Eigen::Index r = 0; r < rows_a; ++r) accumulate(packed_a + static_cast<std::size_t>(r) * stride + base, q_a[r], n);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (d2[k] <= best) {
+        best = d2[k];
+        best_slot = base + k;
+      }
     }
   }
 }
@@ -155,8 +146,8 @@ VisuomotorMemory::VisuomotorMemory() : VisuomotorMemory(Params{}) {}
 
 VisuomotorMemory::VisuomotorMemory(const Params& params)
     : params_((params.validate(), params)),
-      heads_(Eigen::MatrixXd::Zero(params.head_joints, static_cast<Eigen::Index>(params.capacity))),
-      arms_(Eigen::MatrixXd::Zero(params.arm_joints, static_cast<Eigen::Index>(params.capacity))),
+      heads_(JointMajor::Zero(params.head_joints, static_cast<Eigen::Index>(params.capacity))),
+      arms_(JointMajor::Zero(params.arm_joints, static_cast<Eigen::Index>(params.capacity))),
       slots_(params.capacity),
       image_buffers_(params.capacity),
       mask_buffers_(params.capacity) {
@@ -227,7 +218,7 @@ void VisuomotorMemory::store(const VisuomotorRecord& record) {
   slot.arm_speed = record.arm_speed + 0.0;
   slot.time_s = record.time_s + 0.0;
   slot.correlation = record.correlation + 0.0;
-  heads_.col(static_cast<Eigen::Index>(j)) = slot.head_posture;
+  heads_.col(static_cast<Eigen::Index>(j)) = slot.head_posture;  // a column of the row-major matrix: strided
   arms_.col(static_cast<Eigen::Index>(j)) = slot.arm_posture;
   next_ = j + 1 == params_.capacity ? 0 : j + 1;
   if (size_ < params_.capacity) ++size_;
@@ -257,8 +248,10 @@ std::optional<std::size_t> VisuomotorMemory::nearest_head(const Eigen::VectorXd&
   double best = std::numeric_limits<double>::infinity();
   std::size_t best_slot = start;
   // Oldest to newest: [start, end of the filled part) then [0, start).
-  scan(heads_.data(), params_.head_joints, q_h.data(), start, full() ? params_.capacity : size_, best, best_slot);
-  scan(heads_.data(), params_.head_joints, q_h.data(), 0, start, best, best_slot);
+  const std::size_t stride = params_.capacity;
+  scan(heads_.data(), params_.head_joints, q_h.data(), nullptr, 0, nullptr, stride, start,
+       full() ? params_.capacity : size_, best, best_slot);
+  scan(heads_.data(), params_.head_joints, q_h.data(), nullptr, 0, nullptr, stride, 0, start, best, best_slot);
   return logical(best_slot);
 }
 
@@ -270,10 +263,11 @@ std::optional<std::size_t> VisuomotorMemory::nearest_posture(const Eigen::Vector
   const std::size_t start = full() ? next_ : 0;
   double best = std::numeric_limits<double>::infinity();
   std::size_t best_slot = start;
-  scan2(heads_.data(), params_.head_joints, q_h.data(), arms_.data(), params_.arm_joints, q_a.data(), start,
-        full() ? params_.capacity : size_, best, best_slot);
-  scan2(heads_.data(), params_.head_joints, q_h.data(), arms_.data(), params_.arm_joints, q_a.data(), 0, start,
-        best, best_slot);
+  const std::size_t stride = params_.capacity;
+  scan(heads_.data(), params_.head_joints, q_h.data(), arms_.data(), params_.arm_joints, q_a.data(), stride, start,
+       full() ? params_.capacity : size_, best, best_slot);
+  scan(heads_.data(), params_.head_joints, q_h.data(), arms_.data(), params_.arm_joints, q_a.data(), stride, 0, start,
+       best, best_slot);
   return logical(best_slot);
 }
 

@@ -49,8 +49,9 @@ struct Anticipation {
 /// cvRound(X_s^p) + crop_offset (so a record reproduces the place it was cut from).
 /// |·| is the Euclidean norm; equal distances go to the newest record.
 ///
-/// Storage is allocated in the constructor: head and arm postures packed column by column
-/// in two matrices (one contiguous scan per search), and per slot image buffers that only
+/// Storage is allocated in the constructor: head and arm postures packed in two matrices,
+/// joint-major (each joint one contiguous row over the slots, so a search is one pass over
+/// contiguous memory that vectorises across records), and per slot image buffers that only
 /// grow, so add() allocates nothing once each slot has held a crop as large as the new one.
 /// Record images returned by record() are views into those buffers, valid until the record
 /// is forgotten or the memory destroyed; clone() them to keep them. Copies of the memory
@@ -149,8 +150,9 @@ class VisuomotorMemory {
   void rebind_views();
 
   Params params_;
-  Eigen::MatrixXd heads_;  // head_joints x capacity, column = slot
-  Eigen::MatrixXd arms_;   // arm_joints x capacity
+  using JointMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  JointMajor heads_;  // head_joints x capacity, row = joint over all slots (contiguous), column = slot
+  JointMajor arms_;   // arm_joints x capacity
   std::vector<VisuomotorRecord> slots_;
   std::vector<cv::Mat> image_buffers_, mask_buffers_;  // per slot, grow only
   std::size_t size_ = 0;
