@@ -12,6 +12,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -157,6 +158,33 @@ TEST(VisuomotorMemory, FifoForgetsTheOldestAndCopiesDeeply) {
   m.add(r);
   ASSERT_EQ(m.size(), 1u);
   expect_same_record(m.record(0), r);
+}
+
+TEST(VisuomotorMemory, SlotsReuseTheirImageStorage) {
+  // Once a slot has held a crop, smaller (or equal) crops are copied into the same buffer.
+  std::mt19937_64 rng(6);
+  sm::VisuomotorMemory m(sm::VisuomotorMemory::Params{3, 1, 1});
+  const auto sized = [&](int w, int h, double t) {
+    sm::VisuomotorRecord r = random_record(rng, 1, 1, t);
+    r.body_image = cv::Mat(h, w, CV_8UC3, cv::Scalar::all(t));
+    r.body_mask = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));
+    return r;
+  };
+  std::vector<const std::uint8_t*> images, masks;
+  for (int i = 0; i < 3; ++i) m.add(sized(40, 30, i));
+  for (int i = 0; i < 3; ++i) {
+    images.push_back(m.record(i).body_image.datastart);
+    masks.push_back(m.record(i).body_mask.datastart);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const sm::VisuomotorRecord r = sized(12 + 9 * i, 30 - 7 * i, 10 + i);
+    m.add(r);
+    expect_same_record(m.record(2), r);
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(m.record(i).body_image.datastart, images[i]);
+    EXPECT_EQ(m.record(i).body_mask.datastart, masks[i]);
+  }
 }
 
 TEST(VisuomotorMemory, CopiesAreIndependent) {
