@@ -187,6 +187,24 @@ TEST(VisuomotorMemory, SlotsReuseTheirImageStorage) {
   }
 }
 
+TEST(VisuomotorMemory, ReAddingItsOwnRecordIsSafe) {
+  // add(record(0)) on a full memory overwrites the very slot the argument views.
+  std::mt19937_64 rng(12);
+  sm::VisuomotorMemory m(sm::VisuomotorMemory::Params{3, 2, 2});
+  for (int i = 0; i < 3; ++i) m.add(random_record(rng, 2, 2, i));
+  const sm::VisuomotorRecord oldest = deep_copy(m.record(0));
+  const sm::VisuomotorRecord second = deep_copy(m.record(1));
+  m.add(m.record(0));
+  ASSERT_EQ(m.size(), 3u);
+  expect_same_record(m.record(2), oldest);
+  expect_same_record(m.record(0), second);
+  const sm::VisuomotorRecord third = deep_copy(m.record(1));
+  m.add(m.record(1));  // a view of another slot: (second, third, oldest) → (third, oldest, third)
+  expect_same_record(m.record(0), third);
+  expect_same_record(m.record(1), oldest);
+  expect_same_record(m.record(2), third);
+}
+
 TEST(VisuomotorMemory, CopiesAreIndependent) {
   std::mt19937_64 rng(4);
   sm::VisuomotorMemory a(sm::VisuomotorMemory::Params{3, 1, 1});
