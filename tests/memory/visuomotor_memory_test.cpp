@@ -301,7 +301,7 @@ TEST(VisuomotorMemory, AnticipationMatchesBruteForcePaste) {
     cv::Mat image = cv::Mat::zeros(frame, CV_8UC3), mask = cv::Mat::zeros(frame, CV_8UC1);
     const int x0 = static_cast<int>(std::lround(r.salient_point.x)) + r.crop_offset.x;
     const int y0 = static_cast<int>(std::lround(r.salient_point.y)) + r.crop_offset.y;
-    int pasted = 0, inside = 0;
+    int inside = 0;
     for (int y = 0; y < frame.height; ++y) {
       for (int x = 0; x < frame.width; ++x) {
         const int u = x - x0, v = y - y0;
@@ -310,7 +310,6 @@ TEST(VisuomotorMemory, AnticipationMatchesBruteForcePaste) {
         mask.at<std::uint8_t>(y, x) = r.body_mask.at<std::uint8_t>(v, u);
         if (r.body_mask.at<std::uint8_t>(v, u) != 0) {
           image.at<cv::Vec3b>(y, x) = r.body_image.at<cv::Vec3b>(v, u);
-          ++pasted;
         }
       }
     }
@@ -325,7 +324,6 @@ TEST(VisuomotorMemory, AnticipationMatchesBruteForcePaste) {
     ASSERT_TRUE(m.anticipate(qh, qa, frame, reused));
     EXPECT_TRUE(same_image(reused.image, image));
     EXPECT_TRUE(same_image(reused.mask, mask));
-    (void)pasted;
   }
   EXPECT_GT(clipped, 0);  // the cases the test means to cover did occur
   EXPECT_GT(outside, 0);

@@ -129,8 +129,8 @@ TEST(BiasedBabbling, AttractionRateExtremesAndEmptyRecall) {
 }
 
 TEST(BiasedBabbling, ClampingAtTheJointRange) {
-  // Home at 0.8, σ = 0.3: P(target = 1) = P(z > 2/3) and the mean of the clamped Gaussian is
-  // μ + σ [φ(α) − ... ] in closed form: E[min(X, 1)] = μ − σ [φ(a) − a(1 − Φ(a))]... with a = (1 − μ)/σ.
+  // Home at ±0.8, σ = 0.3: the target sits exactly at the limit with probability
+  // P(z > a) = 1 − Φ(a), a = (1 − 0.8) / 0.3, and the clamped mean has a closed form (below).
   sm::BiasedBabbling::Params p = params(0.0, 3);
   p.arm_home = Eigen::Vector3d(0.8, -0.8, 0.0);
   sm::BiasedBabbling b(p);
