@@ -3,6 +3,7 @@
 /// testbed: deterministic implementations of the robot interfaces over synthetic worlds,
 /// for tests, examples and benchmarks. Not installed; modules never include it.
 
+#include <sensorimotor/testbed/arm7.hpp>
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/recorded.hpp>
 #include <sensorimotor/testbed/texture.hpp>
