@@ -33,6 +33,7 @@ target_compile_features(sensorimotor INTERFACE cxx_std_17)
 # One line per module: name, compiled sources (none = header-only), modules it uses.
 sensorimotor_add_module(core SOURCES src/core/image.cpp)
 sensorimotor_add_module(robot DEPENDS core)
+sensorimotor_add_module(servo SOURCES src/servo/image_jacobian.cpp src/servo/joint_limits.cpp src/servo/task_solver.cpp src/servo/view_angles.cpp src/servo/view_controller.cpp DEPENDS core)
 
 # The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.
 if(SENSORIMOTOR_BUILD_EXAMPLES OR SENSORIMOTOR_BUILD_TESTS OR SENSORIMOTOR_BUILD_BENCHMARKS)

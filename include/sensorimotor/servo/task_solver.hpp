@@ -1,0 +1,80 @@
+#pragma once
+/// \file
+/// Generalised inverse and null-space projector of a task Jacobian from one SVD (001 eq. 7, 11).
+
+#include <sensorimotor/servo/types.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/SVD>
+
+namespace sensorimotor::servo {
+
+/// Redundancy resolution q̇ = J^# e + P z for an m×n task Jacobian J (001 eq. 7 and 11).
+///
+/// From the thin SVD J = Σ_i σ_i u_i v_iᵀ (i < min(m, n)): singular values σ_i <= the
+/// threshold τ are treated as zero (their directions leave the task space; rank = number of
+/// σ_i > τ). The retained ones are inverted with optional variable damping in a band ε > τ:
+///
+///   J^# = Σ_{σ_i > τ} f(σ_i) v_i u_iᵀ,  f(σ) = σ / (σ² + λ(σ)²),
+///   λ(σ)² = λ_max² (1 − (σ/ε)²) for σ < ε, 0 otherwise,
+///
+/// so f is continuous (f(ε) = 1/ε, f → σ/λ_max² as σ → 0) and J^# is the Moore–Penrose
+/// inverse wherever every σ_i >= ε. The projector is built from the same basis,
+/// P = I − Σ_{σ_i > τ} v_i v_iᵀ, so it is symmetric, idempotent and J P = 0 up to the
+/// dropped σ_i <= τ, with or without damping. Units are those of J and e (mixed rows are
+/// allowed; τ, ε and λ_max are in the units of J).
+class TaskSolver {
+ public:
+  struct Params {
+    double singular_threshold = 1e-6;  ///< τ >= 0: σ <= τ counts as zero
+    double damping_band = 0.0;         ///< ε: σ < ε is damped; 0 turns damping off, else ε > τ
+    double max_damping = 0.0;          ///< λ_max > 0 when damping is on
+    /// \throws InvalidArgument on a negative or non-finite value, ε <= τ with ε > 0, or
+    ///         λ_max <= 0 with ε > 0.
+    void validate() const;
+  };
+
+  /// Default Params.
+  TaskSolver();
+  /// \throws InvalidArgument when params are invalid.
+  explicit TaskSolver(const Params& params);
+
+  /// Decomposes J and returns q̇ = J^# e + P z (z empty: no secondary task).
+  /// \param J m×n, 1 <= m <= kMaxTaskRows, 1 <= n <= kMaxJoints, finite.
+  /// \param e size m, finite.  \param z size n or 0, finite.
+  /// \throws InvalidArgument on a violation.
+  const JointVector& solve(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e,
+                           const Eigen::Ref<const Eigen::VectorXd>& z);
+
+  /// The last q̇.
+  [[nodiscard]] const JointVector& dq() const { return dq_; }
+  /// Number of σ_i > τ of the last J.
+  [[nodiscard]] Eigen::Index rank() const { return rank_; }
+  /// Smallest singular value (of min(m, n)) of the last J, dropped or not.
+  [[nodiscard]] double sigma_min() const { return sigma_min_; }
+  /// λ applied to the smallest retained singular value (0 when undamped or rank 0).
+  [[nodiscard]] double damping() const { return damping_; }
+  /// Singular values of the last J, decreasing (empty before the first solve()).
+  [[nodiscard]] const TaskVector& singular_values() const { return sigma_; }
+  /// J^# (n×m) of the last J, formed. \throws InvalidArgument before the first solve().
+  [[nodiscard]] InverseMatrix pseudo_inverse() const;
+  /// P (n×n) of the last J, formed. \throws InvalidArgument before the first solve().
+  [[nodiscard]] JointMatrix null_space_projector() const;
+  [[nodiscard]] const Params& params() const { return params_; }
+
+ private:
+  [[nodiscard]] double inverse_factor(double sigma) const;
+
+  Params params_;
+  Eigen::JacobiSVD<TaskMatrix> svd_;
+  TaskMatrix J_;
+  TaskVector sigma_;
+  TaskVector y_;
+  JointVector dq_;
+  Eigen::Index rank_ = 0;
+  double sigma_min_ = 0.0;
+  double damping_ = 0.0;
+  bool solved_ = false;
+};
+
+}  // namespace sensorimotor::servo
