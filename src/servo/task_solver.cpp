@@ -65,8 +65,8 @@ const JointVector& TaskSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& J,
   svd_.compute(J_, kThin);
   const auto& sigma = svd_.singularValues();
   const Eigen::Index k = sigma.size();
-  const auto U = svd_.matrixU();
-  const auto V = svd_.matrixV();
+  const auto& U = svd_.matrixU();
+  const auto& V = svd_.matrixV();
 
   y_.noalias() = U.transpose() * e;
   rank_ = 0;
