@@ -36,6 +36,7 @@ sensorimotor_add_module(robot DEPENDS core)
 sensorimotor_add_module(correlation DEPENDS core)
 sensorimotor_add_module(memory SOURCES src/memory/visuomotor_memory.cpp DEPENDS core)
 sensorimotor_add_module(motor DEPENDS core)
+sensorimotor_add_module(servo SOURCES src/servo/image_jacobian.cpp src/servo/joint_limits.cpp src/servo/task_solver.cpp src/servo/view_angles.cpp src/servo/view_controller.cpp DEPENDS core)
 
 # The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.
 if(SENSORIMOTOR_BUILD_EXAMPLES OR SENSORIMOTOR_BUILD_TESTS OR SENSORIMOTOR_BUILD_BENCHMARKS)

@@ -4,6 +4,7 @@
 /// for tests, examples and benchmarks. Not installed; modules never include it.
 
 #include <sensorimotor/testbed/arm_world.hpp>
+#include <sensorimotor/testbed/arm7.hpp>
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/recorded.hpp>
 #include <sensorimotor/testbed/texture.hpp>
