@@ -5,5 +5,6 @@
 
 #include <sensorimotor/testbed/arm_world.hpp>
 #include <sensorimotor/testbed/clock.hpp>
+#include <sensorimotor/testbed/moving_shapes.hpp>
 #include <sensorimotor/testbed/recorded.hpp>
 #include <sensorimotor/testbed/texture.hpp>
