@@ -33,7 +33,7 @@ target_compile_features(sensorimotor INTERFACE cxx_std_17)
 # One line per module: name, compiled sources (none = header-only), modules it uses.
 sensorimotor_add_module(core SOURCES src/core/image.cpp)
 sensorimotor_add_module(robot DEPENDS core)
-sensorimotor_add_module(saliency SOURCES src/saliency/motion_saliency.cpp src/saliency/motion_kernel.cpp src/saliency/motion_kernel_baseline.cpp src/saliency/motion_kernel_avx2.cpp DEPENDS core)
+sensorimotor_add_module(saliency SOURCES src/saliency/motion_saliency.cpp src/saliency/motion_kernel.cpp src/saliency/motion_kernel_baseline.cpp src/saliency/motion_kernel_avx2.cpp src/saliency/motion_kernel_avx512.cpp DEPENDS core)
 
 # The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.
 if(SENSORIMOTOR_BUILD_EXAMPLES OR SENSORIMOTOR_BUILD_TESTS OR SENSORIMOTOR_BUILD_BENCHMARKS)

@@ -6,6 +6,13 @@ add_executable(sensorimotor_bench main.cpp ${SENSORIMOTOR_BENCH_SOURCES})
 target_link_libraries(sensorimotor_bench PRIVATE sensorimotor::sensorimotor sensorimotor::testbed benchmark::benchmark)
 target_compile_options(sensorimotor_bench PRIVATE ${SENSORIMOTOR_WARNINGS})
 
+# The real-footage benchmarks (BM_*/vtest) decode examples/data/vtest.avi with videoio; without
+# it they are not registered.
+if(TARGET opencv_videoio)
+  target_link_libraries(sensorimotor_bench PRIVATE opencv_videoio)
+  target_compile_definitions(sensorimotor_bench PRIVATE SENSORIMOTOR_BENCH_VIDEOIO=1)
+endif()
+
 # Every benchmark checks its own output; this runs each once (no timing claims) so a wrong
 # kernel fails the test suite too.
 if(SENSORIMOTOR_BUILD_TESTS)

@@ -17,11 +17,18 @@ bool simd_path_available(SimdPath path) {
       return true;
     case SimdPath::avx2:
       return motion_pass_avx2_compiled() && cv::checkHardwareSupport(CV_CPU_AVX2);
+    case SimdPath::avx512:
+      return motion_pass_avx512_compiled() && cv::checkHardwareSupport(CV_CPU_AVX512_SKX);
   }
   return false;
 }
 
-SimdPath fastest_simd_path() { return simd_path_available(SimdPath::avx2) ? SimdPath::avx2 : SimdPath::baseline; }
+SimdPath fastest_simd_path() {
+  for (const SimdPath path : {SimdPath::avx512, SimdPath::avx2}) {
+    if (simd_path_available(path)) return path;
+  }
+  return SimdPath::baseline;
+}
 
 void motion_pass(SimdPath path, const cv::Mat& bgr, const cv::Mat& gray_prev, cv::Mat& gray, cv::Mat& diff,
                  int noise_floor, MotionCells& cells, MotionScratch& scratch) {
@@ -31,7 +38,9 @@ void motion_pass(SimdPath path, const cv::Mat& bgr, const cv::Mat& gray_prev, cv
   if (noise_floor < 0 || noise_floor > 254) {
     check::fail(fn, "noise_floor", "must be in [0, 254]", std::to_string(noise_floor));
   }
-  if (!simd_path_available(path)) check::fail(fn, "path", "must be available on this CPU", "avx2");
+  if (!simd_path_available(path)) {
+    check::fail(fn, "path", "must be available on this CPU", path == SimdPath::avx2 ? "avx2" : "avx512");
+  }
   gray.create(bgr.size(), CV_8UC1);
   if (gray.data == gray_prev.data) check::fail(fn, "gray", "must not share pixels with gray_prev", "the same buffer");
   diff.create(bgr.size(), CV_8UC1);
@@ -74,10 +83,16 @@ void motion_pass(SimdPath path, const cv::Mat& bgr, const cv::Mat& gray_prev, cv
   args.my = cells.my.data();
   args.cell_cols = cells.cols;
   args.cell_stride = cells.stride;
-  if (path == SimdPath::avx2) {
-    motion_pass_avx2(args);
-  } else {
-    motion_pass_baseline(args);
+  switch (path) {
+    case SimdPath::avx512:
+      motion_pass_avx512(args);
+      break;
+    case SimdPath::avx2:
+      motion_pass_avx2(args);
+      break;
+    case SimdPath::baseline:
+      motion_pass_baseline(args);
+      break;
   }
   cells.total_mass = args.total_mass;
   cells.total_x = args.total_x;

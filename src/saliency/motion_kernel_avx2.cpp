@@ -5,8 +5,10 @@
 // this file sets the CV_<ISA> switches itself after cvdef.h and compiles the intrinsic
 // header and the pass under a target pragma. The standard and OpenCV core headers are
 // included first, outside the pragma, so no inline function they define is compiled for
-// AVX2; the intrinsics live in cv::hal_AVX2 and the pass has internal linkage, so nothing
-// compiled here can stand in for a baseline symbol.
+// AVX2. Under the pragma, the intrinsics live in cv::hal_AVX2 and the pass has internal
+// linkage; the only shared inline functions left are OpenCV's scalar V_TypeTraits
+// reinterpret helpers, which this pass does not use. Nothing compiled here can stand in for
+// a baseline symbol.
 #include "motion_pass_args.hpp"
 
 #if (defined(__x86_64__) || defined(_M_X64)) && (defined(__GNUC__) || defined(__clang__))
@@ -24,7 +26,9 @@
 #include <cstdlib>
 
 #include <immintrin.h>
+#include <opencv2/core.hpp>
 #include <opencv2/core/cvdef.h>
+#include <opencv2/core/utility.hpp>  // intrin_sse.hpp includes it: compile it here, for the baseline
 
 #undef CV_SSE3
 #undef CV_SSSE3

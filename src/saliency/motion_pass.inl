@@ -10,7 +10,8 @@
 // Bounds for a band of n ≤ 8 rows: S ≤ 2040 and T ≤ 9180 per column, a 4-column quad of
 // n · S ≤ 65280 and of T ≤ 36720: every intermediate fits 16 bits.
 //
-// Requires <opencv2/core/hal/intrin.hpp>, <algorithm>, <cstdint> and motion_pass_args.hpp.
+// Requires <opencv2/core/hal/intrin.hpp>, <cstdint> and motion_pass_args.hpp. It uses no
+// standard-library template, so nothing outside cv::hal_<ISA> is instantiated for a wide ISA.
 
 namespace sensorimotor::detail {
 namespace {
@@ -18,29 +19,73 @@ namespace {
 // round(s / 3) = ((s + 1) * 21846) >> 16 for s in [0, 765] (as sensorimotor::mean_gray).
 constexpr unsigned kThirdQ16 = 21846;
 
-template <bool kFirstRow, bool kFloor>
-void pass_row(const std::uint8_t* bgr, const std::uint8_t* prev, std::uint8_t* gray, std::uint8_t* diff,
-              std::uint16_t* sum, std::uint16_t* cum, int width, std::uint8_t floor) {
-  int x = 0;
-#if CV_SIMD
-  const int step = cv::v_uint8::nlanes;
-  const int half = cv::v_uint16::nlanes;
-  const cv::v_uint16 one = cv::vx_setall_u16(1);
-  const cv::v_uint16 third = cv::vx_setall_u16(static_cast<std::uint16_t>(kThirdQ16));
-  const cv::v_uint8 vfloor = cv::vx_setall_u8(floor);
-  for (; x + step <= width; x += step) {
-    cv::v_uint8 b, g, r;
+// Loads and constants for one register width; everything else is overloaded on the type.
+template <int kBits>
+struct Lanes;
+template <>
+struct Lanes<128> {
+  using u8 = cv::v_uint8x16;
+  using u16 = cv::v_uint16x8;
+  static u8 load8(const std::uint8_t* p) { return cv::v_load(p); }
+  static u16 load16(const std::uint16_t* p) { return cv::v_load(p); }
+  static u8 all8(std::uint8_t v) { return cv::v_setall_u8(v); }
+  static u16 all16(std::uint16_t v) { return cv::v_setall_u16(v); }
+};
+#if CV_SIMD256
+template <>
+struct Lanes<256> {
+  using u8 = cv::v_uint8x32;
+  using u16 = cv::v_uint16x16;
+  static u8 load8(const std::uint8_t* p) { return cv::v256_load(p); }
+  static u16 load16(const std::uint16_t* p) { return cv::v256_load(p); }
+  static u8 all8(std::uint8_t v) { return cv::v256_setall_u8(v); }
+  static u16 all16(std::uint16_t v) { return cv::v256_setall_u16(v); }
+};
+#endif
+#if CV_SIMD512
+template <>
+struct Lanes<512> {
+  using u8 = cv::v_uint8x64;
+  using u16 = cv::v_uint16x32;
+  static u8 load8(const std::uint8_t* p) { return cv::v512_load(p); }
+  static u16 load16(const std::uint16_t* p) { return cv::v512_load(p); }
+  static u8 all8(std::uint8_t v) { return cv::v512_setall_u8(v); }
+  static u16 all16(std::uint16_t v) { return cv::v512_setall_u16(v); }
+};
+#endif
+
+#if CV_SIMD512
+constexpr int kWidest = 512;
+#elif CV_SIMD256
+constexpr int kWidest = 256;
+#else
+constexpr int kWidest = 128;
+#endif
+
+// Pixels [x, end) of a row, in steps of one kBits register; returns where it stopped.
+template <int kBits, bool kFirstRow, bool kFloor>
+int pass_span(const std::uint8_t* bgr, const std::uint8_t* prev, std::uint8_t* gray, std::uint8_t* diff,
+              std::uint16_t* sum, std::uint16_t* cum, int x, int end, std::uint8_t floor) {
+  using L = Lanes<kBits>;
+  constexpr int step = kBits / 8;
+  constexpr int half = kBits / 16;
+  const typename L::u16 one = L::all16(1);
+  const typename L::u16 third = L::all16(static_cast<std::uint16_t>(kThirdQ16));
+  const typename L::u8 vfloor = L::all8(floor);
+  for (; x + step <= end; x += step) {
+    typename L::u8 b, g, r;
     cv::v_load_deinterleave(bgr + 3 * x, b, g, r);
-    cv::v_uint16 b0, b1, g0, g1, r0, r1;
+    typename L::u16 b0, b1, g0, g1, r0, r1;
     cv::v_expand(b, b0, b1);
     cv::v_expand(g, g0, g1);
     cv::v_expand(r, r0, r1);
-    const cv::v_uint8 level = cv::v_pack(cv::v_mul_hi(b0 + g0 + r0 + one, third), cv::v_mul_hi(b1 + g1 + r1 + one, third));
+    const typename L::u8 level =
+        cv::v_pack(cv::v_mul_hi(b0 + g0 + r0 + one, third), cv::v_mul_hi(b1 + g1 + r1 + one, third));
     cv::v_store(gray + x, level);
-    cv::v_uint8 d = cv::v_absdiff(level, cv::vx_load(prev + x));
+    typename L::u8 d = cv::v_absdiff(level, L::load8(prev + x));
     if constexpr (kFloor) d = d & (d > vfloor);
     cv::v_store(diff + x, d);
-    cv::v_uint16 d0, d1;
+    typename L::u16 d0, d1;
     cv::v_expand(d, d0, d1);
     if constexpr (kFirstRow) {
       cv::v_store(sum + x, d0);
@@ -48,13 +93,25 @@ void pass_row(const std::uint8_t* bgr, const std::uint8_t* prev, std::uint8_t* g
       cv::v_store(cum + x, d0);
       cv::v_store(cum + x + half, d1);
     } else {
-      const cv::v_uint16 s0 = cv::vx_load(sum + x) + d0;
-      const cv::v_uint16 s1 = cv::vx_load(sum + x + half) + d1;
+      const typename L::u16 s0 = L::load16(sum + x) + d0;
+      const typename L::u16 s1 = L::load16(sum + x + half) + d1;
       cv::v_store(sum + x, s0);
       cv::v_store(sum + x + half, s1);
-      cv::v_store(cum + x, cv::vx_load(cum + x) + s0);
-      cv::v_store(cum + x + half, cv::vx_load(cum + x + half) + s1);
+      cv::v_store(cum + x, L::load16(cum + x) + s0);
+      cv::v_store(cum + x + half, L::load16(cum + x + half) + s1);
     }
+  }
+  return x;
+}
+
+template <bool kFirstRow, bool kFloor>
+void pass_row(const std::uint8_t* bgr, const std::uint8_t* prev, std::uint8_t* gray, std::uint8_t* diff,
+              std::uint16_t* sum, std::uint16_t* cum, int width, std::uint8_t floor) {
+  int x = 0;
+#if CV_SIMD
+  x = pass_span<kWidest, kFirstRow, kFloor>(bgr, prev, gray, diff, sum, cum, x, width, floor);
+  if constexpr (kWidest > 128) {
+    x = pass_span<128, kFirstRow, kFloor>(bgr, prev, gray, diff, sum, cum, x, width, floor);
   }
 #endif
   for (; x < width; ++x) {
@@ -118,7 +175,7 @@ void run_motion_pass(MotionPassArgs& a) {
   const auto floor = static_cast<std::uint8_t>(a.noise_floor);
   std::int64_t total_mass = 0, total_x = 0, total_y = 0;
   for (int r = 0, y0 = 0; y0 < a.height; ++r, y0 += 8) {
-    const int n = std::min(8, a.height - y0);
+    const int n = a.height - y0 < 8 ? a.height - y0 : 8;
     for (int k = 0; k < n; ++k) {
       const int y = y0 + k;
       const std::uint8_t* bgr = a.bgr + static_cast<std::size_t>(y) * a.bgr_step;

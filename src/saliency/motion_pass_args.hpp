@@ -31,14 +31,16 @@ struct MotionPassArgs {
   std::int64_t total_y;
 };
 
-// Column padding: one band-reduction block of the widest path (4 vectors of 16 u16 lanes).
-constexpr int kPassBlock = 64;
+// Column padding: one band-reduction block of the widest path (4 vectors of 32 u16 lanes).
+constexpr int kPassBlock = 128;
 
 void motion_pass_baseline(MotionPassArgs& args);
 
-// Defined in motion_kernel_avx2.cpp; false when that file is compiled without the AVX2 path
-// (not x86-64, or a compiler without target pragmas).
+// Defined in motion_kernel_avx2.cpp and motion_kernel_avx512.cpp; false when that file is
+// compiled without its path (not x86-64, or a compiler without target pragmas).
 bool motion_pass_avx2_compiled();
 void motion_pass_avx2(MotionPassArgs& args);
+bool motion_pass_avx512_compiled();
+void motion_pass_avx512(MotionPassArgs& args);
 
 }  // namespace sensorimotor::detail

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -68,10 +70,12 @@ const SaliencyResult& MotionSaliency::update(const cv::Mat& frame, double stamp)
     diff_.setTo(0);
     const int cols = (size_.width + kCell - 1) / kCell;
     const int rows = (size_.height + kCell - 1) / kCell;
-    moving_.assign(static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows), 0);
-    dilated_.assign(moving_.size(), 0);
-    linked_.assign(moving_.size(), 0);
-    stack_.assign(moving_.size(), 0);
+    const int pad = 2 * params_.region_link + 1;
+    const std::size_t padded = static_cast<std::size_t>(cols + 2 * pad) * static_cast<std::size_t>(rows + 2 * pad);
+    moving_.assign(padded, 0);
+    dilated_.assign(padded, 0);
+    linked_.assign(padded, 0);
+    stack_.assign(padded, 0);
     const auto k = static_cast<std::size_t>(params_.max_regions);
     components_.reserve(k + 1);
     components_.clear();
@@ -126,91 +130,116 @@ const SaliencyResult& MotionSaliency::update(const cv::Mat& frame, double stamp)
 }
 
 // Moving cells → components of the moving cells dilated by region_link cells (8-connected);
-// keeps the max_regions largest by mass.
+// keeps the max_regions largest by mass. The grid is padded by 2 · link + 1 empty cells on
+// every side, so the dilation windows and the search never leave it.
 void MotionSaliency::find_components() {
   const int cols = cells_.cols;
   const int rows = cells_.rows;
   const int stride = cells_.stride;
   const int link = params_.region_link;
+  const int pad = 2 * link + 1;
+  const int pcols = cols + 2 * pad;
+  const int prows = rows + 2 * pad;
+  auto at = [pcols](std::vector<std::uint8_t>& grid, int r, int c) { return &grid[static_cast<std::size_t>(r) * pcols + c]; };
+
+  // A cell moves when Σ I_f ≥ region_cell_mean · (its pixel count).
+  const int last_w = size_.width - (cols - 1) * kCell;
   for (int r = 0; r < rows; ++r) {
     const int h = std::min(kCell, size_.height - r * kCell);
-    for (int c = 0; c < cols; ++c) {
-      const int w = std::min(kCell, size_.width - c * kCell);
-      const double m = cells_.mass[static_cast<std::size_t>(r) * stride + c];
-      moving_[static_cast<std::size_t>(r) * cols + c] = m > 0.0 && m >= params_.region_cell_mean * w * h ? 1 : 0;
+    const auto full = static_cast<std::uint32_t>(std::ceil(params_.region_cell_mean * kCell * h));
+    const auto last = static_cast<std::uint32_t>(std::ceil(params_.region_cell_mean * last_w * h));
+    const std::uint32_t* mass = &cells_.mass[static_cast<std::size_t>(r) * stride];
+    std::uint8_t* out = at(moving_, r + pad, pad);
+    // 2: moving; 1: some I_f below the threshold; 0: none.
+    for (int c = 0; c < cols - 1; ++c) out[c] = mass[c] >= full ? 2 : (mass[c] > 0 ? 1 : 0);
+    out[cols - 1] = mass[cols - 1] >= last ? 2 : (mass[cols - 1] > 0 ? 1 : 0);
+  }
+  // Dilation by a square of side 2 · link + 1: rows, then columns.
+  const int c_lo = link + 1, c_hi = pcols - link - 1;
+  for (int r = pad; r < pad + rows; ++r) {
+    std::uint8_t* out = at(dilated_, r, 0);
+    std::fill(out + c_lo, out + c_hi, std::uint8_t{0});
+    for (int j = -link; j <= link; ++j) {
+      const std::uint8_t* in = at(moving_, r, j);
+      for (int c = c_lo; c < c_hi; ++c) out[c] |= static_cast<std::uint8_t>(in[c] >> 1);
     }
   }
-  // Separable dilation (a square of side 2 · link + 1) with running counts.
-  for (int r = 0; r < rows; ++r) {
-    const std::uint8_t* in = &moving_[static_cast<std::size_t>(r) * cols];
-    std::uint8_t* out = &dilated_[static_cast<std::size_t>(r) * cols];
-    int count = 0;
-    for (int c = 0; c < std::min(link, cols); ++c) count += in[c];
-    for (int c = 0; c < cols; ++c) {
-      if (c + link < cols) count += in[c + link];
-      if (c - link - 1 >= 0) count -= in[c - link - 1];
-      out[c] = count > 0 ? 1 : 0;
-    }
-  }
-  for (int c = 0; c < cols; ++c) {
-    int count = 0;
-    for (int r = 0; r < std::min(link, rows); ++r) count += dilated_[static_cast<std::size_t>(r) * cols + c];
-    for (int r = 0; r < rows; ++r) {
-      if (r + link < rows) count += dilated_[static_cast<std::size_t>(r + link) * cols + c];
-      if (r - link - 1 >= 0) count -= dilated_[static_cast<std::size_t>(r - link - 1) * cols + c];
-      linked_[static_cast<std::size_t>(r) * cols + c] = count > 0 ? 1 : 0;
+  for (int r = link + 1; r < prows - link - 1; ++r) {
+    std::uint8_t* out = at(linked_, r, 0);
+    std::fill(out + c_lo, out + c_hi, std::uint8_t{0});
+    for (int j = -link; j <= link; ++j) {
+      const std::uint8_t* in = at(dilated_, r + j, 0);
+      for (int c = c_lo; c < c_hi; ++c) out[c] |= in[c];
     }
   }
 
   components_.clear();
   const auto k = static_cast<std::size_t>(params_.max_regions);
-  for (int seed = 0; seed < cols * rows; ++seed) {
-    if (moving_[static_cast<std::size_t>(seed)] == 0 || linked_[static_cast<std::size_t>(seed)] == 0) continue;
-    Component comp;
-    comp.c0 = comp.r0 = std::numeric_limits<int>::max();
-    comp.c1 = comp.r1 = -1;
-    int top = 0;
-    stack_[static_cast<std::size_t>(top++)] = seed;
-    linked_[static_cast<std::size_t>(seed)] = 0;
-    while (top > 0) {
-      const int cell = stack_[static_cast<std::size_t>(--top)];
-      const int c = cell % cols;
-      const int r = cell / cols;
-      // Every cell of the dilated component adds its I_f (edges of the object below the cell
-      // threshold included); the moving cells give the count and the box.
-      const std::size_t i = static_cast<std::size_t>(r) * stride + c;
-      const double m = cells_.mass[i];
-      comp.mass += m;
-      comp.sx += static_cast<double>(kCell * c) * m + cells_.mx[i];
-      comp.sy += static_cast<double>(kCell * r) * m + cells_.my[i];
-      if (moving_[static_cast<std::size_t>(cell)] != 0) {
-        ++comp.cells;
-        comp.c0 = std::min(comp.c0, c);
-        comp.c1 = std::max(comp.c1, c);
-        comp.r0 = std::min(comp.r0, r);
-        comp.r1 = std::max(comp.r1, r);
+  for (int sr = pad; sr < pad + rows; ++sr) {
+    const std::uint8_t* row = at(moving_, sr, 0);
+    for (int sc = pad; sc < pad + cols; ++sc) {
+      // Skip 8 still cells at a time.
+      if (sc + 8 <= pad + cols) {
+        std::uint64_t word;
+        std::memcpy(&word, row + sc, sizeof word);
+        if (word == 0) {
+          sc += 7;
+          continue;
+        }
       }
-      for (int dr = -1; dr <= 1; ++dr) {
-        const int rr = r + dr;
-        if (rr < 0 || rr >= rows) continue;
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int cc = c + dc;
-          if (cc < 0 || cc >= cols) continue;
-          const int next = rr * cols + cc;
+      const int seed = sr * pcols + sc;
+      if (row[sc] != 2 || linked_[static_cast<std::size_t>(seed)] == 0) continue;
+      std::int64_t mass = 0, sx = 0, sy = 0;
+      int count = 0, c0 = cols, r0 = rows, c1 = -1, r1 = -1;
+      int top = 0;
+      stack_[static_cast<std::size_t>(top++)] = seed;
+      linked_[static_cast<std::size_t>(seed)] = 0;
+      while (top > 0) {
+        const int cell = stack_[static_cast<std::size_t>(--top)];
+        // Every cell of the dilated component adds its I_f (faint edges of the object below
+        // the cell threshold included); the moving cells give the count and the box. Cells
+        // of the padding have flag 0.
+        if (const std::uint8_t flag = moving_[static_cast<std::size_t>(cell)]; flag != 0) {
+          const int r = cell / pcols - pad;
+          const int c = cell % pcols - pad;
+          const std::size_t i = static_cast<std::size_t>(r) * stride + c;
+          const std::uint32_t m = cells_.mass[i];
+          mass += m;
+          sx += static_cast<std::int64_t>(kCell * c) * m + cells_.mx[i];
+          sy += static_cast<std::int64_t>(kCell * r) * m + cells_.my[i];
+          if (flag == 2) {
+            ++count;
+            c0 = std::min(c0, c);
+            c1 = std::max(c1, c);
+            r0 = std::min(r0, r);
+            r1 = std::max(r1, r);
+          }
+        }
+        for (const int next : {cell - pcols - 1, cell - pcols, cell - pcols + 1, cell - 1, cell + 1, cell + pcols - 1,
+                               cell + pcols, cell + pcols + 1}) {
           if (linked_[static_cast<std::size_t>(next)] != 0) {
             linked_[static_cast<std::size_t>(next)] = 0;
             stack_[static_cast<std::size_t>(top++)] = next;
           }
         }
       }
+      if (count < params_.region_min_cells) continue;
+      Component comp;
+      comp.mass = static_cast<double>(mass);
+      comp.sx = static_cast<double>(sx);
+      comp.sy = static_cast<double>(sy);
+      comp.cells = count;
+      comp.c0 = c0;
+      comp.r0 = r0;
+      comp.c1 = c1;
+      comp.r1 = r1;
+      // Insert by decreasing mass into the k largest.
+      if (components_.size() == k && !(comp.mass > components_.back().mass)) continue;
+      auto pos = std::find_if(components_.begin(), components_.end(),
+                              [&comp](const Component& other) { return comp.mass > other.mass; });
+      components_.insert(pos, comp);
+      if (components_.size() > k) components_.pop_back();
     }
-    if (comp.cells < params_.region_min_cells) continue;
-    // Insert by decreasing mass into the k largest.
-    if (components_.size() == k && !(comp.mass > components_.back().mass)) continue;
-    auto at = std::find_if(components_.begin(), components_.end(),
-                           [&comp](const Component& other) { return comp.mass > other.mass; });
-    components_.insert(at, comp);
-    if (components_.size() > k) components_.pop_back();
   }
 }
 

@@ -56,11 +56,23 @@ Reference reference(const cv::Mat& bgr, const cv::Mat& gray_prev, int floor) {
 
 std::vector<detail::SimdPath> paths() {
   std::vector<detail::SimdPath> out{detail::SimdPath::baseline};
-  if (detail::simd_path_available(detail::SimdPath::avx2)) out.push_back(detail::SimdPath::avx2);
+  for (const auto p : {detail::SimdPath::avx2, detail::SimdPath::avx512}) {
+    if (detail::simd_path_available(p)) out.push_back(p);
+  }
   return out;
 }
 
-const char* name(detail::SimdPath p) { return p == detail::SimdPath::avx2 ? "avx2" : "baseline"; }
+const char* name(detail::SimdPath p) {
+  switch (p) {
+    case detail::SimdPath::avx2:
+      return "avx2";
+    case detail::SimdPath::avx512:
+      return "avx512";
+    case detail::SimdPath::baseline:
+      break;
+  }
+  return "baseline";
+}
 
 cv::Mat random_image(cv::Size size, int type, std::uint64_t seed) {
   cv::Mat m(size, type);

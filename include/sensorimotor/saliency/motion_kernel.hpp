@@ -10,9 +10,10 @@
 namespace sensorimotor::detail {
 
 /// Which compiled variant of the fused pass runs. `baseline` is the build's own SIMD width
-/// (SSE2 on x86-64, NEON on ARM, scalar elsewhere); `avx2` is the same universal-intrinsic
-/// code compiled a second time for 256-bit registers, used when the CPU supports it.
-enum class SimdPath { baseline, avx2 };
+/// (SSE2 on x86-64, NEON on ARM, scalar elsewhere); `avx2` and `avx512` are the same
+/// universal-intrinsic code compiled again for 256- and 512-bit registers (x86-64 with GCC or
+/// Clang), used when the CPU supports them.
+enum class SimdPath { baseline, avx2, avx512 };
 
 /// True when `path` is compiled into this build and the running CPU supports it.
 [[nodiscard]] bool simd_path_available(SimdPath path);
