@@ -1,0 +1,110 @@
+#pragma once
+/// \file
+/// Log-polar blob segmentation around a point (000 §III-A, eq. 4–7, Fig. 4–5).
+
+#include <sensorimotor/logpolar/opponent.hpp>
+
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <vector>
+
+namespace sensorimotor {
+
+/// The blob LogPolarSegmenter::segment() found.
+struct LogPolarBlob {
+  cv::Point centre;              ///< log-polar origin: the requested centre rounded to a pixel
+  cv::Mat mask;                  ///< CV_8UC1 of the frame's size, 255 inside the blob
+  cv::Rect bbox;                 ///< bounding box of the mask, px (empty when the mask is)
+  int area = 0;                  ///< pixels in the mask
+  cv::Mat image;                 ///< I_b: the frame inside bbox, BGR, black outside the mask
+  OpponentChannel channel = OpponentChannel::I;  ///< the channel with the least error
+  double error = 1.0;            ///< its normalised error Σ_θ E(ξ_s(θ)) / Σ_θ total(θ), in [0, 1]
+  std::array<double, kOpponentChannels> channel_errors{};  ///< the same for every channel
+  std::vector<double> border_radius;  ///< smoothed border r_s(θ_j) = exp(ξ_s(θ_j)), px, per θ row
+  std::vector<int> border_bins;       ///< unsmoothed inner bins per θ row (k + 1 of the split)
+  std::vector<int> valid_bins;        ///< ρ bins inside the frame per θ row
+  cv::Mat logpolar;              ///< the sampled window, CV_8UC3, θ rows × ρ columns (black outside the frame)
+  cv::Mat channel_logpolar;      ///< the chosen channel on the grid, CV_32FC1, θ rows × ρ columns
+};
+
+/// Segments the blob around a point on a log-polar grid (000 §III-A).
+///
+/// A window of the colour image is sampled (bilinear) around the centre c, rounded to a pixel,
+/// on a grid of ρ × θ bins (eq. 4–5):
+///   ξ_i = i ln(R) / n_ρ  (r_i = e^{ξ_i} from 1 px to R),  θ_j = 2π j / n_θ,
+///   sample (i, j) = I(c + r_i (cos θ_j, sin θ_j))     (x right, y down; θ from +x toward +y),
+/// the grid of cv::warpPolar with WARP_POLAR_LOG. Each θ row of each opponent channel
+/// (R, G, B, Y, I; see opponent()) is split into an inner and an outer level at the ξ_s(θ)
+/// minimising the squared error E of eq. (6)–(7), in O(n_ρ) per row (two_level_split()).
+/// Rows stop at the frame border (a ray leaving the frame never re-enters it). The channel
+/// with the least total error wins; because the channels have different ranges, the error
+/// compared is the unexplained fraction Σ_θ E / Σ_θ Σ (v − mean)² (a channel whose variance
+/// is below 0.25 grey level² is structureless: error 1). Its border ξ_s(θ), at the middle
+/// between the last inner and the first outer bin, is smoothed by a circular moving average
+/// over 2 · smoothing + 1 rows; the blob is the star-shaped polygon of the smoothed border.
+///
+/// segment() allocates nothing after the first call with a given frame size.
+class LogPolarSegmenter {
+ public:
+  struct Params {
+    double radius = 64.0;  ///< R, px (> 1): outermost sample radius
+    int rho_bins = 64;     ///< n_ρ ≥ 4
+    int theta_bins = 128;  ///< n_θ ≥ 8
+    int smoothing = 3;     ///< half-width of the circular average of ξ_s, θ rows, 0 ≤ s < n_θ / 2
+    bool rectify = true;   ///< rectified colour channels (see opponent())
+
+    /// \throws InvalidArgument naming the offending field.
+    void validate() const;
+  };
+
+  LogPolarSegmenter();
+  explicit LogPolarSegmenter(const Params& params);
+
+  /// Segments the blob of `frame` around `centre`.
+  /// \param frame BGR CV_8UC3.
+  /// \param centre px, finite, inside the frame.
+  /// \returns the blob, valid until the next segment() call.
+  /// \throws InvalidArgument on an empty or non-CV_8UC3 frame or a centre outside it.
+  const LogPolarBlob& segment(const cv::Mat& frame, cv::Point2d centre);
+
+  [[nodiscard]] const LogPolarBlob& blob() const { return blob_; }
+  [[nodiscard]] const Params& params() const { return params_; }
+
+  /// ξ step between ρ bins, ln(R) / n_ρ.
+  [[nodiscard]] double xi_step() const { return xi_step_; }
+
+ private:
+  struct Sample {
+    int dx, dy;          // integer part of the offset, px
+    float fx, fy;        // fractional part, [0, 1)
+  };
+  struct Edge {
+    double x0, y0, x1, y1;
+    int y_first, y_end;  // scanlines y_first ≤ y < y_end
+  };
+
+  void sample(const cv::Mat& frame);
+  void split_channels();
+  void rasterise(const cv::Mat& frame);
+
+  Params params_;
+  double xi_step_ = 0.0;
+  std::vector<Sample> grid_;         // n_θ × n_ρ offsets
+  std::vector<double> cos_, sin_;    // per θ row
+  std::vector<float> planes_;        // 5 channels × n_θ × n_ρ
+  std::vector<double> row_;          // one row of one channel
+  std::vector<double> prefix_;
+  std::vector<double> errors_, totals_;  // per channel × row
+  std::vector<int> splits_;              // per channel × row: inner bins
+  std::vector<double> u_, u_smooth_;     // border in bin units, per row
+  std::vector<Edge> edges_;
+  std::vector<int> order_;           // edges by y_first
+  std::vector<int> active_;
+  std::vector<double> crossings_;
+  cv::Mat crop_;                     // frame-size buffer behind blob_.image
+  cv::Rect cleared_;                 // the part of blob_.mask that may hold 255
+  LogPolarBlob blob_;
+};
+
+}  // namespace sensorimotor

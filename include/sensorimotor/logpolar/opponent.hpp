@@ -1,0 +1,36 @@
+#pragma once
+/// \file
+/// The colour-opponent and intensity channels of 000 §III-A (Fig. 5).
+
+#include <opencv2/core.hpp>
+
+#include <array>
+
+namespace sensorimotor {
+
+/// The five channels the blob is segmented on, in this order.
+enum class OpponentChannel { R = 0, G = 1, B = 2, Y = 3, I = 4 };
+
+/// Number of opponent channels.
+inline constexpr int kOpponentChannels = 5;
+
+/// "R", "G", "B", "Y" or "I".
+[[nodiscard]] const char* to_string(OpponentChannel channel);
+
+/// Channel values of one colour, indexed by OpponentChannel.
+using OpponentValues = std::array<float, kOpponentChannels>;
+
+/// The channels of one colour (r, g, b in grey levels, 0–255), 000 §III-A:
+///   R = r − (g + b)/2,  G = g − (b + r)/2,  B = b − (r + g)/2,
+///   Y = (r + g)/2 − |r − g|/2 − b,  I = (r + g + b)/3.
+/// With `rectify`, negative R, G, B, Y are set to 0 (the broadly tuned colour channels of
+/// Itti, Koch and Niebur, which these formulas are): a colour then excites only its own
+/// channel, e.g. yellow raises Y (and R, G by half) but no longer drives B negative.
+[[nodiscard]] OpponentValues opponent(float r, float g, float b, bool rectify = true);
+
+/// The channels of every pixel of a BGR image: five CV_32FC1 images of its size, indexed by
+/// OpponentChannel (each reallocated only when needed).
+/// \throws InvalidArgument when `bgr` is empty or not CV_8UC3.
+void opponent_channels(const cv::Mat& bgr, std::array<cv::Mat, kOpponentChannels>& channels, bool rectify = true);
+
+}  // namespace sensorimotor

@@ -1,0 +1,12 @@
+#pragma once
+// Counts calls of the global operator new in this test binary (the replacement lives in
+// allocation_counter.cpp), so a test can prove that a hot path allocates nothing.
+
+#include <cstddef>
+
+namespace sensorimotor::test {
+
+// Number of operator new calls since the program started.
+std::size_t allocation_count();
+
+}  // namespace sensorimotor::test

@@ -1,0 +1,210 @@
+#include "allocation_counter.hpp"
+
+#include <sensorimotor/logpolar.hpp>
+#include <sensorimotor/testbed.hpp>
+
+#include <sensorimotor_test.hpp>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <limits>
+
+namespace sm = sensorimotor;
+namespace tb = sensorimotor::testbed;
+
+namespace {
+
+constexpr double kPi = 3.141592653589793;
+
+tb::Shape disk(cv::Point2d p, double radius, cv::Scalar bgr) {
+  tb::Shape s;
+  s.kind = tb::Shape::Kind::disk;
+  s.p0 = p;
+  s.radius = radius;
+  s.bgr = bgr;
+  return s;
+}
+
+double iou(const cv::Mat& a, const cv::Mat& b) {
+  const int inter = cv::countNonZero(a & b);
+  const int uni = cv::countNonZero(a | b);
+  return uni == 0 ? 0.0 : static_cast<double>(inter) / uni;
+}
+
+}  // namespace
+
+TEST(LogPolarSegmenter, DiskOfKnownRadiusOnTexture) {
+  for (const double radius : {18.0, 30.0, 45.0}) {
+    const tb::MovingShapes scene({320, 240}, 5, {disk({160.0, 118.0}, radius, cv::Scalar(30, 30, 220))});
+    const cv::Mat frame = scene.render(0.0);
+    sm::LogPolarSegmenter seg;
+    const sm::LogPolarBlob& blob = seg.segment(frame, {160.0, 118.0});
+    const cv::Mat truth = scene.mask(0, 0.0);
+    EXPECT_GE(iou(blob.mask, truth), 0.95) << "radius " << radius;
+    EXPECT_EQ(blob.centre, cv::Point(160, 118));
+    ASSERT_EQ(blob.border_radius.size(), 128U);
+    double worst = 0.0;
+    for (const double r : blob.border_radius) worst = std::max(worst, std::abs(std::log(r) - std::log(radius)));
+    EXPECT_LE(worst, seg.xi_step()) << "border within one rho bin, radius " << radius;
+    EXPECT_EQ(blob.area, cv::countNonZero(blob.mask));
+    EXPECT_EQ(blob.bbox, cv::boundingRect(blob.mask));
+    EXPECT_EQ(blob.channel, sm::OpponentChannel::R);
+    EXPECT_LT(blob.error, 0.2);
+  }
+}
+
+TEST(LogPolarSegmenter, ColourPicksItsChannel) {
+  struct Case {
+    cv::Scalar bgr;
+    sm::OpponentChannel expected;
+  };
+  const Case cases[] = {{cv::Scalar(30, 30, 220), sm::OpponentChannel::R},
+                        {cv::Scalar(40, 210, 40), sm::OpponentChannel::G},
+                        {cv::Scalar(220, 50, 30), sm::OpponentChannel::B},
+                        {cv::Scalar(30, 215, 230), sm::OpponentChannel::Y},
+                        {cv::Scalar(235, 235, 235), sm::OpponentChannel::I},
+                        {cv::Scalar(25, 25, 25), sm::OpponentChannel::I}};
+  sm::LogPolarSegmenter seg;
+  for (const Case& c : cases) {
+    const tb::MovingShapes scene({320, 240}, 9, {disk({150.0, 130.0}, 28.0, c.bgr)});
+    const cv::Mat frame = scene.render(0.0);
+    const sm::LogPolarBlob& blob = seg.segment(frame, {150.4, 129.7});
+    EXPECT_EQ(blob.channel, c.expected) << "colour " << c.bgr << " got " << sm::to_string(blob.channel)
+                                        << " errors R " << blob.channel_errors[0] << " G " << blob.channel_errors[1]
+                                        << " B " << blob.channel_errors[2] << " Y " << blob.channel_errors[3] << " I "
+                                        << blob.channel_errors[4];
+    EXPECT_GE(iou(blob.mask, scene.mask(0, 0.0)), 0.9) << c.bgr;
+  }
+}
+
+TEST(LogPolarSegmenter, SamplesTheLogPolarGridBilinearly) {
+  // Independent reference for eq. (4)–(5): cv::remap (bilinear) at the grid points
+  // c + e^{i ln(R)/n_ρ} (cos θ_j, sin θ_j), θ_j = 2π j / n_θ, rows θ and columns ρ.
+  const cv::Mat frame = tb::textured_background({320, 240}, 21);
+  sm::LogPolarSegmenter::Params p;
+  p.radius = 60.0;
+  p.rho_bins = 48;
+  p.theta_bins = 96;
+  sm::LogPolarSegmenter seg(p);
+  const sm::LogPolarBlob& blob = seg.segment(frame, {150.2, 109.9});
+  cv::Mat map_x(96, 48, CV_32FC1), map_y(96, 48, CV_32FC1);
+  for (int j = 0; j < 96; ++j) {
+    for (int i = 0; i < 48; ++i) {
+      const double r = std::exp(i * std::log(60.0) / 48), theta = 2 * kPi * j / 96;
+      map_x.at<float>(j, i) = static_cast<float>(150 + r * std::cos(theta));
+      map_y.at<float>(j, i) = static_cast<float>(110 + r * std::sin(theta));
+    }
+  }
+  cv::Mat reference;
+  cv::remap(frame, reference, map_x, map_y, cv::INTER_LINEAR);
+  ASSERT_EQ(blob.logpolar.size(), reference.size());
+  EXPECT_EQ(blob.centre, cv::Point(150, 110));
+  EXPECT_LE(cv::norm(blob.logpolar, reference, cv::NORM_INF), 2.0);  // remap's weights have 5 bits
+  for (const int v : blob.valid_bins) EXPECT_EQ(v, 48);
+  EXPECT_NEAR(seg.xi_step(), std::log(60.0) / 48, 1e-15);
+}
+
+TEST(LogPolarSegmenter, MaskIsThePolygonOfTheBorderAndImageIsTheMaskedCrop) {
+  const tb::MovingShapes scene({320, 240}, 4, {disk({100.0, 140.0}, 25.0, cv::Scalar(40, 200, 40))});
+  const cv::Mat frame = scene.render(0.0);
+  sm::LogPolarSegmenter seg;
+  const sm::LogPolarBlob& blob = seg.segment(frame, {100.0, 140.0});
+  // A pixel whose polar coordinates put it clearly inside (outside) the interpolated border
+  // is in (out of) the mask.
+  const int n = static_cast<int>(blob.border_radius.size());
+  int wrong = 0, checked = 0;
+  for (int y = 0; y < frame.rows; ++y) {
+    for (int x = 0; x < frame.cols; ++x) {
+      const double dx = x - blob.centre.x, dy = y - blob.centre.y;
+      const double r = std::hypot(dx, dy);
+      double t = std::atan2(dy, dx) / (2 * kPi) * n;
+      if (t < 0) t += n;
+      const int j = static_cast<int>(t) % n;
+      const double f = t - std::floor(t);
+      const double border = (1 - f) * blob.border_radius[static_cast<std::size_t>(j)] +
+                            f * blob.border_radius[static_cast<std::size_t>((j + 1) % n)];
+      if (std::abs(r - border) < 1.0) continue;
+      ++checked;
+      wrong += (r < border) != (blob.mask.at<uchar>(y, x) != 0);
+    }
+  }
+  EXPECT_GT(checked, 70000);
+  EXPECT_EQ(wrong, 0);
+  ASSERT_EQ(blob.image.size(), blob.bbox.size());
+  ASSERT_EQ(blob.image.type(), CV_8UC3);
+  cv::Mat expected(blob.bbox.size(), CV_8UC3, cv::Scalar::all(0));
+  frame(blob.bbox).copyTo(expected, blob.mask(blob.bbox));
+  EXPECT_EQ(cv::norm(blob.image, expected, cv::NORM_INF), 0.0);
+  // The chosen channel's grid is G.
+  EXPECT_EQ(blob.channel, sm::OpponentChannel::G);
+  EXPECT_EQ(blob.channel_logpolar.size(), cv::Size(64, 128));
+}
+
+TEST(LogPolarSegmenter, RowsStopAtTheFrameBorder) {
+  // A disk cut by the left border; the centre 6 px from it.
+  const tb::MovingShapes scene({200, 150}, 8, {disk({6.0, 75.0}, 24.0, cv::Scalar(220, 40, 40))});
+  const cv::Mat frame = scene.render(0.0);
+  sm::LogPolarSegmenter seg;
+  const sm::LogPolarBlob& blob = seg.segment(frame, {6.0, 75.0});
+  // Rays toward −x (θ = π) leave the frame after r ≤ 6: ln 6 / ξ-step bins at most.
+  const int left = blob.valid_bins[64];
+  EXPECT_LE(left, static_cast<int>(std::log(6.0) / seg.xi_step()) + 1);
+  EXPECT_EQ(blob.valid_bins[0], 64);
+  // Rows cut by the border have no outer part to split from, so their border is arbitrary
+  // (000 §IV-B reports the same failure near the frame); the rows that see the whole
+  // radius segment the right half of the disk.
+  const cv::Mat truth = scene.mask(0, 0.0);
+  cv::Mat right(truth.size(), CV_8UC1, cv::Scalar(0));
+  right.colRange(6, truth.cols).setTo(255);
+  EXPECT_GE(iou(blob.mask & right, truth & right), 0.95);
+  EXPECT_EQ(blob.channel, sm::OpponentChannel::B);
+  // A centre on the corner pixel still works.
+  const sm::LogPolarBlob& corner = seg.segment(frame, {0.0, 0.0});
+  EXPECT_GE(corner.area, 1);
+  EXPECT_EQ(corner.bbox.x, 0);
+  EXPECT_EQ(corner.bbox.y, 0);
+}
+
+TEST(LogPolarSegmenter, AllocatesNothingAfterTheFirstCall) {
+  const tb::MovingShapes scene({320, 240}, 4, {disk({120.0, 100.0}, 30.0, cv::Scalar(30, 210, 230))});
+  const cv::Mat frame = scene.render(0.0);
+  sm::LogPolarSegmenter seg;
+  seg.segment(frame, {120.0, 100.0});
+  const uchar* mask = seg.blob().mask.data;
+  const std::size_t before = sm::test::allocation_count();
+  for (int k = 0; k < 10; ++k) seg.segment(frame, {110.0 + 2 * k, 95.0 + k});
+  EXPECT_EQ(sm::test::allocation_count(), before);
+  EXPECT_EQ(seg.blob().mask.data, mask);
+  // The previous blob is cleared: only the last one is in the mask.
+  EXPECT_EQ(cv::countNonZero(seg.blob().mask), seg.blob().area);
+}
+
+TEST(LogPolarSegmenter, BadInputThrows) {
+  sm::LogPolarSegmenter seg;
+  const cv::Mat frame(48, 64, CV_8UC3, cv::Scalar::all(100));
+  SM_EXPECT_INVALID(seg.segment(cv::Mat(), {1, 1}), "LogPolarSegmenter::segment", "frame", "empty");
+  SM_EXPECT_INVALID(seg.segment(cv::Mat(48, 64, CV_8UC1), {1, 1}), "LogPolarSegmenter::segment", "frame", "CV_8UC3");
+  SM_EXPECT_INVALID(seg.segment(frame, {64.0, 10.0}), "LogPolarSegmenter::segment", "centre", "inside");
+  SM_EXPECT_INVALID(seg.segment(frame, {-0.5, 10.0}), "LogPolarSegmenter::segment", "centre");
+  SM_EXPECT_INVALID(seg.segment(frame, {std::numeric_limits<double>::quiet_NaN(), 10.0}),
+                    "LogPolarSegmenter::segment", "centre.x", "finite");
+  auto with = [](auto change) {
+    sm::LogPolarSegmenter::Params p;
+    change(p);
+    return p;
+  };
+  SM_EXPECT_INVALID((void)sm::LogPolarSegmenter(with([](auto& p) { p.radius = 1.0; })), "LogPolarSegmenter::Params",
+                    "radius");
+  SM_EXPECT_INVALID((void)sm::LogPolarSegmenter(with([](auto& p) { p.radius = std::numeric_limits<double>::infinity(); })),
+                    "LogPolarSegmenter::Params", "radius");
+  SM_EXPECT_INVALID((void)sm::LogPolarSegmenter(with([](auto& p) { p.rho_bins = 0; })), "LogPolarSegmenter::Params",
+                    "rho_bins");
+  SM_EXPECT_INVALID((void)sm::LogPolarSegmenter(with([](auto& p) { p.theta_bins = 0; })), "LogPolarSegmenter::Params",
+                    "theta_bins");
+  SM_EXPECT_INVALID((void)sm::LogPolarSegmenter(with([](auto& p) { p.smoothing = -1; })), "LogPolarSegmenter::Params",
+                    "smoothing");
+  SM_EXPECT_INVALID((void)sm::LogPolarSegmenter(with([](auto& p) { p.smoothing = 64; })), "LogPolarSegmenter::Params",
+                    "smoothing");
+}
