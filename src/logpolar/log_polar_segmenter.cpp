@@ -3,6 +3,8 @@
 #include <sensorimotor/core/validate.hpp>
 #include <sensorimotor/logpolar/log_polar_segmenter.hpp>
 
+#include <opencv2/core/hal/intrin.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -21,6 +23,7 @@ constexpr double kFlatVariance = 0.25;
 void LogPolarSegmenter::Params::validate() const {
   constexpr const char* fn = "LogPolarSegmenter::Params";
   if (!(radius > 1.0) || !std::isfinite(radius)) check::fail(fn, "radius", "must be > 1 and finite", check::to_text(radius));
+  if (radius > 16000.0) check::fail(fn, "radius", "must be <= 16000", check::to_text(radius));
   check::at_least(rho_bins, 4, fn, "rho_bins");
   check::at_least(theta_bins, 8, fn, "theta_bins");
   if (smoothing < 0 || 2 * smoothing >= theta_bins) {
@@ -34,8 +37,11 @@ LogPolarSegmenter::LogPolarSegmenter(const Params& params) : params_(params) {
   params_.validate();
   const int nr = params_.rho_bins;
   const int nt = params_.theta_bins;
+  stride_ = (nt + 15) / 16 * 16;
+  const auto cells = static_cast<std::size_t>(nr) * static_cast<std::size_t>(stride_);
   xi_step_ = std::log(params_.radius) / nr;  // eq. (4): ξ = ln r on a uniform grid
-  grid_.resize(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nt));
+  taps_.resize(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nt));
+  reach_.resize(taps_.size());
   cos_.resize(static_cast<std::size_t>(nt));
   sin_.resize(static_cast<std::size_t>(nt));
   for (int j = 0; j < nt; ++j) {
@@ -46,20 +52,47 @@ LogPolarSegmenter::LogPolarSegmenter(const Params& params) : params_(params) {
       const double r = std::exp(i * xi_step_);
       const double ox = r * cos_[static_cast<std::size_t>(j)];
       const double oy = r * sin_[static_cast<std::size_t>(j)];
-      Sample& s = grid_[static_cast<std::size_t>(j) * nr + i];
-      s.dx = static_cast<int>(std::floor(ox));
-      s.dy = static_cast<int>(std::floor(oy));
-      s.fx = static_cast<float>(ox - s.dx);
-      s.fy = static_cast<float>(oy - s.dy);
+      const int dx = static_cast<int>(std::floor(ox));
+      const int dy = static_cast<int>(std::floor(oy));
+      const int fx = static_cast<int>(std::lround((ox - dx) * 32.0));  // 5 bits each, as cv::remap
+      const int fy = static_cast<int>(std::lround((oy - dy) * 32.0));
+      Tap& t = taps_[static_cast<std::size_t>(i) * nt + j];
+      for (int c = 0; c < 3; ++c) {
+        t.hx[c] = static_cast<std::int16_t>(32 - fx);
+        t.hx[3 + c] = static_cast<std::int16_t>(fx);
+      }
+      t.hx[6] = t.hx[7] = 0;
+      t.wy = (32 - fy) | (fy << 16);
+      t.right = fx > 0 ? 3 : 0;
+      t.offset = 0;
+      t.below = 0;
+      Reach& q = reach_[static_cast<std::size_t>(i) * nt + j];
+      q.dx = static_cast<std::int16_t>(dx);
+      q.dy = static_cast<std::int16_t>(dy);
+      q.x_need = static_cast<std::int16_t>(dx + (fx > 0 ? 1 : 0));
+      q.y_need = static_cast<std::int16_t>(dy + (fy > 0 ? 1 : 0));
     }
   }
-  planes_.resize(static_cast<std::size_t>(kOpponentChannels) * grid_.size());
+  colour_.assign(3 * cells, 0);
+  planes_.assign(static_cast<std::size_t>(kOpponentChannels) * cells, 0.0f);
+  weights_.resize(static_cast<std::size_t>(nr));
+  for (int k = 0; k + 1 < nr; ++k) {
+    weights_[static_cast<std::size_t>(k)] =
+        static_cast<float>(nr / (static_cast<double>(k + 1) * static_cast<double>(nr - 1 - k)));
+  }
+  for (auto* v : {&mean_, &total_, &gain_}) v->resize(static_cast<std::size_t>(stride_));
+  best_k_.resize(static_cast<std::size_t>(stride_));
   row_.resize(static_cast<std::size_t>(nr));
   errors_.resize(static_cast<std::size_t>(kOpponentChannels) * nt);
   totals_.resize(errors_.size());
   splits_.resize(errors_.size());
   u_.resize(static_cast<std::size_t>(nt));
   u_smooth_.resize(static_cast<std::size_t>(nt));
+  radius_steps_ = 2 * (2 * params_.smoothing + 1);
+  radius_table_.resize(static_cast<std::size_t>(nr * radius_steps_ + 1));
+  for (std::size_t q = 0; q < radius_table_.size(); ++q) {
+    radius_table_[q] = std::exp((static_cast<double>(q) / radius_steps_ - 0.5) * xi_step_);
+  }
   edges_.resize(static_cast<std::size_t>(nt));
   order_.resize(static_cast<std::size_t>(nt));
   active_.reserve(static_cast<std::size_t>(nt));
@@ -85,71 +118,275 @@ const LogPolarBlob& LogPolarSegmenter::segment(const cv::Mat& frame, cv::Point2d
   return blob_;
 }
 
-// Bilinear samples of the window on the grid, the display image and the five channels.
+// Bilinear samples of the window on the grid (5-bit weights), the display image and the
+// five channels.
 void LogPolarSegmenter::sample(const cv::Mat& frame) {
   const int nr = params_.rho_bins;
   const int nt = params_.theta_bins;
-  const int w = frame.cols, h = frame.rows;
   const int cx = blob_.centre.x, cy = blob_.centre.y;
-  const std::size_t plane = grid_.size();
-  const std::size_t step = frame.step[0];
-  for (int j = 0; j < nt; ++j) {
-    std::uint8_t* display = blob_.logpolar.ptr<std::uint8_t>(j);
-    int valid = 0;
-    for (int i = 0; i < nr; ++i) {
-      const Sample& s = grid_[static_cast<std::size_t>(j) * nr + i];
-      const int x0 = cx + s.dx, y0 = cy + s.dy;
-      // The sample point must lie within the pixel centres [0, w − 1] × [0, h − 1]; along a
-      // ray from an inside centre the valid samples are a prefix.
-      if (x0 < 0 || y0 < 0 || x0 + (s.fx > 0.0f) > w - 1 || y0 + (s.fy > 0.0f) > h - 1) break;
-      const int x1 = s.fx > 0.0f ? x0 + 1 : x0;
-      const int y1 = s.fy > 0.0f ? y0 + 1 : y0;
-      const std::uint8_t* r0 = frame.data + static_cast<std::size_t>(y0) * step;
-      const std::uint8_t* r1 = frame.data + static_cast<std::size_t>(y1) * step;
-      const float w11 = s.fx * s.fy, w10 = s.fx - w11, w01 = s.fy - w11, w00 = 1.0f - s.fx - s.fy + w11;
-      float bgr[3];
-      for (int c = 0; c < 3; ++c) {
-        bgr[c] = w00 * r0[3 * x0 + c] + w10 * r0[3 * x1 + c] + w01 * r1[3 * x0 + c] + w11 * r1[3 * x1 + c];
-        display[3 * i + c] = static_cast<std::uint8_t>(bgr[c] + 0.5f);
-      }
-      const OpponentValues v = opponent(bgr[2], bgr[1], bgr[0], params_.rectify);
-      const std::size_t at = static_cast<std::size_t>(j) * nr + i;
-      for (int c = 0; c < kOpponentChannels; ++c) planes_[c * plane + at] = v[static_cast<std::size_t>(c)];
-      valid = i + 1;
+  const std::size_t cells = static_cast<std::size_t>(nr) * static_cast<std::size_t>(stride_);
+  if (frame.step[0] != step_) {
+    step_ = frame.step[0];
+    const auto step = static_cast<std::int32_t>(step_);
+    for (std::size_t k = 0; k < taps_.size(); ++k) {
+      const Reach& q = reach_[k];
+      taps_[k].offset = q.dy * step + 3 * q.dx;
+      taps_[k].below = q.y_need > q.dy ? step : 0;  // no weight below: read the top row twice
     }
-    if (valid < nr) std::memset(display + 3 * valid, 0, static_cast<std::size_t>(3 * (nr - valid)));
+  }
+  // A sample reads the pixels c + (dx, dy) … c + (x_need, y_need); they must lie in the frame.
+  // Along a ray both move monotonically outward, so the valid samples are a prefix, found by
+  // bisection.
+  const int x_lo = -cx, x_hi = frame.cols - 1 - cx, y_lo = -cy, y_hi = frame.rows - 1 - cy;
+  auto inside = [&](const Reach& q) { return q.dx >= x_lo && q.dy >= y_lo && q.x_need <= x_hi && q.y_need <= y_hi; };
+  const std::uint8_t* origin = frame.data + static_cast<std::size_t>(cy) * step_ + 3 * static_cast<std::size_t>(cx);
+  const std::uint8_t* end = frame.data + static_cast<std::size_t>(frame.rows - 1) * step_ + 3 * static_cast<std::size_t>(frame.cols);
+  std::uint16_t* b = colour_.data();
+  std::uint16_t* g = b + cells;
+  std::uint16_t* r = g + cells;
+  for (int j = 0; j < nt; ++j) {
+    auto reach = [&](int i) -> const Reach& { return reach_[static_cast<std::size_t>(i) * nt + j]; };
+    int valid = nr;
+    if (!inside(reach(nr - 1))) {
+      int lo = 0, hi = nr - 1;  // reach(hi) is outside; find the first outside
+      if (!inside(reach(0))) {
+        hi = 0;
+      } else {
+        while (hi - lo > 1) {
+          const int mid = (lo + hi) / 2;
+          (inside(reach(mid)) ? lo : hi) = mid;
+        }
+      }
+      valid = hi;
+    }
     blob_.valid_bins[static_cast<std::size_t>(j)] = valid;
+  }
+  // Bin by bin, ray by ray: the colour planes are written in order.
+  std::uint8_t* display = blob_.logpolar.data;
+  const std::size_t display_row = blob_.logpolar.step[0];
+  for (int i = 0; i < nr; ++i) {
+    const Tap* bin = &taps_[static_cast<std::size_t>(i) * nt];
+    std::uint16_t* bi = b + static_cast<std::size_t>(i) * stride_;
+    std::uint16_t* gi = g + static_cast<std::size_t>(i) * stride_;
+    std::uint16_t* ri = r + static_cast<std::size_t>(i) * stride_;
+    for (int j = 0; j < nt; ++j) {
+      const int valid = blob_.valid_bins[static_cast<std::size_t>(j)];
+      std::uint8_t* out = display + static_cast<std::size_t>(j) * display_row + 3 * static_cast<std::size_t>(i);
+      if (i >= valid) {
+        bi[j] = gi[j] = ri[j] = 0;
+        out[0] = out[1] = out[2] = 0;
+        continue;
+      }
+      const Tap& t = bin[j];
+      const std::uint8_t* p00 = origin + t.offset;
+      const std::uint8_t* p10 = p00 + t.below;
+#if CV_SIMD128
+      // b, g, r of both pixels of a row in one register: horizontal blend by 16-bit products,
+      // vertical blend of the two rows by a dot product. Reads 8 bytes per row, so not at the
+      // end of the frame, and writes 4 display bytes, so not for the last sample of a ray.
+      if (p10 + 8 <= end && i + 1 < valid) {
+        cv::v_uint16x8 top, bottom;
+        cv::v_expand(cv::v_load_halves(p00, p10), top, bottom);
+        const cv::v_uint16x8 hx = cv::v_reinterpret_as_u16(cv::v_load(t.hx));
+        const cv::v_uint16x8 h0 = cv::v_mul_wrap(top, hx), h1 = cv::v_mul_wrap(bottom, hx);
+        const cv::v_uint16x8 row0 = h0 + cv::v_rotate_right<3>(h0);  // ≤ 255 · 32
+        const cv::v_uint16x8 row1 = h1 + cv::v_rotate_right<3>(h1);
+        cv::v_uint16x8 pairs, unused;
+        cv::v_zip(row0, row1, pairs, unused);
+        const cv::v_int32x4 v = cv::v_dotprod(cv::v_reinterpret_as_s16(pairs),
+                                              cv::v_reinterpret_as_s16(cv::v_setall_s32(t.wy)));  // × 1024
+        const cv::v_int32x4 fine = (v + cv::v_setall_s32(16)) >> 5;       // grey levels × 32
+        const cv::v_int32x4 coarse = (v + cv::v_setall_s32(512)) >> 10;  // grey levels
+        // Both fit 16 signed bits: the native signed packs suffice.
+        const cv::v_uint16x8 f16 = cv::v_reinterpret_as_u16(cv::v_pack(fine, fine));
+        bi[j] = cv::v_extract_n<0>(f16);
+        gi[j] = cv::v_extract_n<1>(f16);
+        ri[j] = cv::v_extract_n<2>(f16);
+        const cv::v_int16x8 c16 = cv::v_pack(coarse, coarse);
+        const unsigned bytes = cv::v_reinterpret_as_u32(cv::v_pack_u(c16, c16)).get0();
+        std::memcpy(out, &bytes, 4);
+        continue;
+      }
+#endif
+      const int fx = t.hx[3], gx = t.hx[0], fy = t.wy >> 16, gy = t.wy & 0xFFFF;
+      const int w00 = gx * gy, w01 = fx * gy, w10 = gx * fy, w11 = fx * fy;
+      const int rt = t.right;
+      const int vb = w00 * p00[0] + w01 * p00[rt] + w10 * p10[0] + w11 * p10[rt];
+      const int vg = w00 * p00[1] + w01 * p00[rt + 1] + w10 * p10[1] + w11 * p10[rt + 1];
+      const int vr = w00 * p00[2] + w01 * p00[rt + 2] + w10 * p10[2] + w11 * p10[rt + 2];
+      out[0] = static_cast<std::uint8_t>((vb + 512) >> 10);
+      out[1] = static_cast<std::uint8_t>((vg + 512) >> 10);
+      out[2] = static_cast<std::uint8_t>((vr + 512) >> 10);
+      bi[j] = static_cast<std::uint16_t>((vb + 16) >> 5);  // grey levels × 32
+      gi[j] = static_cast<std::uint16_t>((vg + 16) >> 5);
+      ri[j] = static_cast<std::uint16_t>((vr + 16) >> 5);
+    }
+  }
+
+  // The channels (opponent()) over the contiguous planes.
+  float* out[kOpponentChannels];
+  for (int c = 0; c < kOpponentChannels; ++c) out[c] = &planes_[static_cast<std::size_t>(c) * cells];
+  std::size_t k = 0;
+#if CV_SIMD128
+  const cv::v_float32x4 scale = cv::v_setall_f32(1.0f / 32.0f), half = cv::v_setall_f32(0.5f),
+                        third = cv::v_setall_f32(1.0f / 3.0f), zero = cv::v_setzero_f32();
+  const bool rectify = params_.rectify;
+  for (; k + 8 <= cells; k += 8) {
+    cv::v_uint32x4 b0, b1, g0, g1, r0, r1;
+    cv::v_expand(cv::v_load(b + k), b0, b1);
+    cv::v_expand(cv::v_load(g + k), g0, g1);
+    cv::v_expand(cv::v_load(r + k), r0, r1);
+    const cv::v_uint32x4 bs[2] = {b0, b1}, gs[2] = {g0, g1}, rs[2] = {r0, r1};
+    for (int h = 0; h < 2; ++h) {
+      const cv::v_float32x4 vb = cv::v_cvt_f32(cv::v_reinterpret_as_s32(bs[h])) * scale;
+      const cv::v_float32x4 vg = cv::v_cvt_f32(cv::v_reinterpret_as_s32(gs[h])) * scale;
+      const cv::v_float32x4 vr = cv::v_cvt_f32(cv::v_reinterpret_as_s32(rs[h])) * scale;
+      cv::v_float32x4 ch[4] = {vr - (vg + vb) * half, vg - (vb + vr) * half, vb - (vr + vg) * half,
+                               (vr + vg) * half - cv::v_abs(vr - vg) * half - vb};
+      for (int c = 0; c < 4; ++c) {
+        if (rectify) ch[c] = cv::v_max(ch[c], zero);
+        cv::v_store(out[c] + k + 4 * h, ch[c]);
+      }
+      cv::v_store(out[4] + k + 4 * h, (vr + vg + vb) * third);
+    }
+  }
+#endif
+  for (; k < cells; ++k) {
+    const OpponentValues v = opponent(r[k] / 32.0f, g[k] / 32.0f, b[k] / 32.0f, params_.rectify);
+    for (int c = 0; c < kOpponentChannels; ++c) out[c][k] = v[static_cast<std::size_t>(c)];
   }
 }
 
 // eq. (6)–(7) on every row of every channel; the least-error channel's border, smoothed.
+// Full rows are split together, each sum running across the rows (bin-major planes); rows
+// cut by the frame border are split one by one by detail::split_row.
 void LogPolarSegmenter::split_channels() {
   const int nr = params_.rho_bins;
   const int nt = params_.theta_bins;
-  const std::size_t plane = grid_.size();
+  const int stride = stride_;
+  const std::size_t cells = static_cast<std::size_t>(nr) * static_cast<std::size_t>(stride);
   std::size_t samples = 0;
   for (int j = 0; j < nt; ++j) samples += static_cast<std::size_t>(blob_.valid_bins[static_cast<std::size_t>(j)]);
+  float* mean = mean_.data();
+  float* total = total_.data();
+  float* gain = gain_.data();
+  std::int32_t* best_k = best_k_.data();
+  const float flat = kFlatVariance * static_cast<float>(samples);
   for (int c = 0; c < kOpponentChannels; ++c) {
-    double error = 0.0, total = 0.0;
+    const float* v = &planes_[static_cast<std::size_t>(c) * cells];
+    // As detail::split_row for every full row at once, 16 rows at a time as four independent
+    // chains (the sums are latency-bound otherwise): first the mean m and Σ (v − m)², then,
+    // with S_k = Σ_{i≤k} v_i and P_k = S_k − (k + 1) m, the first maximum of P_k² w_k.
+    for (int j0 = 0; j0 < stride; j0 += 16) {
+#if CV_SIMD128
+      const float* col = v + j0;
+      cv::v_float32x4 s0 = cv::v_setzero_f32(), s1 = s0, s2 = s0, s3 = s0;
+      cv::v_float32x4 q0 = s0, q1 = s0, q2 = s0, q3 = s0;
+      for (int i = 0; i < nr; ++i, col += stride) {
+        const cv::v_float32x4 x0 = cv::v_load(col), x1 = cv::v_load(col + 4);
+        const cv::v_float32x4 x2 = cv::v_load(col + 8), x3 = cv::v_load(col + 12);
+        s0 += x0;
+        s1 += x1;
+        s2 += x2;
+        s3 += x3;
+        q0 = cv::v_fma(x0, x0, q0);
+        q1 = cv::v_fma(x1, x1, q1);
+        q2 = cv::v_fma(x2, x2, q2);
+        q3 = cv::v_fma(x3, x3, q3);
+      }
+      const cv::v_float32x4 inv_n = cv::v_setall_f32(1.0f / static_cast<float>(nr));
+      const cv::v_float32x4 m0 = s0 * inv_n, m1 = s1 * inv_n, m2 = s2 * inv_n, m3 = s3 * inv_n;
+      cv::v_store(mean + j0, m0);
+      cv::v_store(mean + j0 + 4, m1);
+      cv::v_store(mean + j0 + 8, m2);
+      cv::v_store(mean + j0 + 12, m3);
+      cv::v_store(total + j0, q0 - s0 * m0);  // Σ (v − m)² = Σ v² − m Σ v
+      cv::v_store(total + j0 + 4, q1 - s1 * m1);
+      cv::v_store(total + j0 + 8, q2 - s2 * m2);
+      cv::v_store(total + j0 + 12, q3 - s3 * m3);
+#else
+      for (int j = j0; j < j0 + 16; ++j) {
+        float sum = 0.0f, sq = 0.0f;
+        for (int i = 0; i < nr; ++i) {
+          const float x = v[static_cast<std::size_t>(i) * stride + j];
+          sum += x;
+          sq += x * x;
+        }
+        mean[j] = sum / static_cast<float>(nr);
+        total[j] = sq - sum * mean[j];
+      }
+#endif
+    }
+    // Rows cut by the frame border, one by one.
+    double error = 0.0, all = 0.0;
     for (int j = 0; j < nt; ++j) {
       const int n = blob_.valid_bins[static_cast<std::size_t>(j)];
       const std::size_t at = static_cast<std::size_t>(c) * nt + j;
-      if (n < 2) {
+      if (n == nr) {
+        totals_[at] = std::max(0.0f, total[j]);
+      } else if (n < 2) {
         splits_[at] = n;
         errors_[at] = totals_[at] = 0.0;
-        continue;
+      } else {
+        for (int i = 0; i < n; ++i) row_[static_cast<std::size_t>(i)] = v[static_cast<std::size_t>(i) * stride + j];
+        const TwoLevelSplit sp = detail::split_row(row_.data(), n);
+        splits_[at] = sp.last_inner + 1;
+        totals_[at] = sp.total;
+        errors_[at] = sp.error;
+        error += sp.error;
       }
-      const float* v = &planes_[c * plane + static_cast<std::size_t>(j) * nr];
-      for (int i = 0; i < n; ++i) row_[static_cast<std::size_t>(i)] = v[i];
-      const TwoLevelSplit s = detail::split_row(row_.data(), n);
-      splits_[at] = s.last_inner + 1;
-      errors_[at] = s.error;
-      totals_[at] = s.total;
-      error += s.error;
-      total += s.total;
+      all += totals_[at];
     }
-    blob_.channel_errors[static_cast<std::size_t>(c)] =
-        total > kFlatVariance * static_cast<double>(samples) ? error / total : 1.0;
+    // A structureless colour channel cannot win (error 1): its splits are not needed.
+    if (c != static_cast<int>(OpponentChannel::I) && !(all > flat)) {
+      blob_.channel_errors[static_cast<std::size_t>(c)] = 1.0;
+      continue;
+    }
+    for (int j0 = 0; j0 < stride; j0 += 16) {
+#if CV_SIMD128
+      // Two chains of 4 rows at a time keep everything in registers.
+      for (int h = j0; h < j0 + 16; h += 8) {
+        const float* col = v + h;
+        const cv::v_float32x4 m0 = cv::v_load(mean + h), m1 = cv::v_load(mean + h + 4);
+        cv::v_float32x4 c0 = cv::v_setzero_f32(), c1 = c0;
+        cv::v_float32x4 g0 = cv::v_setall_f32(-1.0f), g1 = g0;
+        cv::v_int32x4 a0 = cv::v_setzero_s32(), a1 = a0;
+        for (int k = 0; k + 1 < nr; ++k, col += stride) {
+          const cv::v_float32x4 w = cv::v_setall_f32(weights_[static_cast<std::size_t>(k)]);
+          const cv::v_float32x4 kk1 = cv::v_setall_f32(static_cast<float>(k + 1));
+          const cv::v_int32x4 kk = cv::v_setall_s32(k);
+          c0 += cv::v_load(col);
+          c1 += cv::v_load(col + 4);
+          const cv::v_float32x4 p0 = c0 - kk1 * m0, p1 = c1 - kk1 * m1;
+          const cv::v_float32x4 e0 = p0 * p0 * w, e1 = p1 * p1 * w;
+          const cv::v_float32x4 b0 = e0 > g0, b1 = e1 > g1;
+          g0 = cv::v_max(e0, g0);
+          g1 = cv::v_max(e1, g1);
+          a0 = cv::v_select(cv::v_reinterpret_as_s32(b0), kk, a0);
+          a1 = cv::v_select(cv::v_reinterpret_as_s32(b1), kk, a1);
+        }
+        cv::v_store(gain + h, g0);
+        cv::v_store(gain + h + 4, g1);
+        cv::v_store(best_k + h, a0);
+        cv::v_store(best_k + h + 4, a1);
+      }
+#else
+      for (int j = j0; j < j0 + 16; ++j) {
+        for (int i = 0; i < nr; ++i) row_[static_cast<std::size_t>(i)] = v[static_cast<std::size_t>(i) * stride + j];
+        const TwoLevelSplit sp = detail::split_row(row_.data(), nr, nullptr);
+        gain[j] = static_cast<float>(sp.total - sp.error);
+        best_k[j] = sp.last_inner;
+      }
+#endif
+    }
+    for (int j = 0; j < nt; ++j) {
+      if (blob_.valid_bins[static_cast<std::size_t>(j)] != nr) continue;
+      const std::size_t at = static_cast<std::size_t>(c) * nt + j;
+      splits_[at] = best_k[j] + 1;
+      errors_[at] = std::max(0.0, totals_[at] - gain[j]);
+      error += errors_[at];
+    }
+    blob_.channel_errors[static_cast<std::size_t>(c)] = all > flat ? error / all : 1.0;
   }
   // The least error wins; ties go to I, the channel of objects without a particular colour.
   int best = static_cast<int>(OpponentChannel::I);
@@ -158,7 +395,11 @@ void LogPolarSegmenter::split_channels() {
   }
   blob_.channel = static_cast<OpponentChannel>(best);
   blob_.error = blob_.channel_errors[static_cast<std::size_t>(best)];
-  std::memcpy(blob_.channel_logpolar.ptr<float>(0), &planes_[static_cast<std::size_t>(best) * plane], plane * sizeof(float));
+  const float* chosen = &planes_[static_cast<std::size_t>(best) * cells];
+  for (int j = 0; j < nt; ++j) {
+    float* out = blob_.channel_logpolar.ptr<float>(j);
+    for (int i = 0; i < nr; ++i) out[i] = chosen[static_cast<std::size_t>(i) * stride + j];
+  }
 
   // Border in bin units: between the last inner bin k and k + 1, u = k + 0.5 (ξ_s = u · step).
   for (int j = 0; j < nt; ++j) {
@@ -169,11 +410,13 @@ void LogPolarSegmenter::split_channels() {
   // Local circular averaging of ξ_s(θ), clamped to each row's samples.
   const int s = params_.smoothing;
   for (int j = 0; j < nt; ++j) {
-    double sum = 0.0;
-    for (int d = -s; d <= s; ++d) sum += u_[static_cast<std::size_t>((j + d + nt) % nt)];
+    double acc = 0.0;
+    for (int d = -s; d <= s; ++d) acc += u_[static_cast<std::size_t>((j + d + nt) % nt)];
     const double hi = blob_.valid_bins[static_cast<std::size_t>(j)] - 0.5;
-    u_smooth_[static_cast<std::size_t>(j)] = std::clamp(sum / (2 * s + 1), -0.5, std::max(-0.5, hi));
-    blob_.border_radius[static_cast<std::size_t>(j)] = std::exp(u_smooth_[static_cast<std::size_t>(j)] * xi_step_);
+    u_smooth_[static_cast<std::size_t>(j)] = std::clamp(acc / (2 * s + 1), -0.5, std::max(-0.5, hi));
+    // exp on the grid of u: multiples of 1 / (2 (2s + 1)) from −0.5 to n_ρ − 0.5.
+    const auto q = static_cast<std::size_t>(std::lround((u_smooth_[static_cast<std::size_t>(j)] + 0.5) * radius_steps_));
+    blob_.border_radius[static_cast<std::size_t>(j)] = radius_table_[q];
   }
 }
 
@@ -188,7 +431,9 @@ void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
     crop_.create(frame.size(), CV_8UC3);
     cleared_ = cv::Rect();
   } else if (!cleared_.empty()) {
-    blob_.mask(cleared_).setTo(0);
+    for (int y = cleared_.y; y < cleared_.y + cleared_.height; ++y) {
+      std::memset(blob_.mask.ptr<std::uint8_t>(y) + cleared_.x, 0, static_cast<std::size_t>(cleared_.width));
+    }
   }
 
   const double cx = blob_.centre.x, cy = blob_.centre.y;
@@ -247,8 +492,24 @@ void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
   // I_b: the frame inside the box, black outside the mask, in a buffer reused between calls.
   blob_.image = crop_(cv::Rect(0, 0, blob_.bbox.width, blob_.bbox.height));
   if (area > 0) {
-    blob_.image.setTo(0);
-    frame(blob_.bbox).copyTo(blob_.image, blob_.mask(blob_.bbox));
+    for (int y = 0; y < blob_.bbox.height; ++y) {
+      const std::uint8_t* m = blob_.mask.ptr<std::uint8_t>(blob_.bbox.y + y) + blob_.bbox.x;
+      const std::uint8_t* src = frame.ptr<std::uint8_t>(blob_.bbox.y + y) + 3 * blob_.bbox.x;
+      std::uint8_t* dst = blob_.image.ptr<std::uint8_t>(y);
+      // Runs of the mask (a row of the polygon is a few spans): copy the 255 runs, zero the rest.
+      for (int x = 0; x < blob_.bbox.width;) {
+        const std::uint8_t value = m[x];
+        int end = x + 1;
+        while (end < blob_.bbox.width && m[end] == value) ++end;
+        const auto bytes = static_cast<std::size_t>(3 * (end - x));
+        if (value != 0) {
+          std::memcpy(dst + 3 * x, src + 3 * x, bytes);
+        } else {
+          std::memset(dst + 3 * x, 0, bytes);
+        }
+        x = end;
+      }
+    }
   }
 }
 

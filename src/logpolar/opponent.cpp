@@ -1,8 +1,6 @@
 #include <sensorimotor/core/validate.hpp>
 #include <sensorimotor/logpolar/opponent.hpp>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdint>
 
 namespace sensorimotor {
@@ -21,16 +19,6 @@ const char* to_string(OpponentChannel channel) {
       return "I";
   }
   return "?";
-}
-
-// 000 §III-A, Fig. 5.
-OpponentValues opponent(float r, float g, float b, bool rectify) {
-  OpponentValues v{r - 0.5f * (g + b), g - 0.5f * (b + r), b - 0.5f * (r + g), 0.5f * (r + g) - 0.5f * std::abs(r - g) - b,
-                   (r + g + b) * (1.0f / 3.0f)};
-  if (rectify) {
-    for (int c = 0; c < 4; ++c) v[static_cast<std::size_t>(c)] = std::max(0.0f, v[static_cast<std::size_t>(c)]);
-  }
-  return v;
 }
 
 void opponent_channels(const cv::Mat& bgr, std::array<cv::Mat, kOpponentChannels>& channels, bool rectify) {

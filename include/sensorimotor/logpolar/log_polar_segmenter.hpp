@@ -7,6 +7,8 @@
 #include <opencv2/core.hpp>
 
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace sensorimotor {
@@ -75,9 +77,17 @@ class LogPolarSegmenter {
   [[nodiscard]] double xi_step() const { return xi_step_; }
 
  private:
-  struct Sample {
-    int dx, dy;          // integer part of the offset, px
-    float fx, fy;        // fractional part, [0, 1)
+  // One grid sample: the 2×2 pixels it blends and their 5-bit weights per axis.
+  struct alignas(16) Tap {
+    std::int16_t hx[8];   // 32 − fx three times (b, g, r of the left pixel), fx three times, 0, 0
+    std::int32_t offset;  // to the top-left pixel from the centre pixel, bytes (dy · step + 3 dx)
+    std::int32_t below;   // to the lower pixels, bytes (step, or 0 when their weight is 0)
+    std::int32_t wy;      // (32 − fy) | fy << 16
+    std::int32_t right;   // to the right pixels, bytes (3, or 0 when their weight is 0)
+  };
+  // Where a sample reads, relative to the centre: x in [dx, x_need], y in [dy, y_need], px.
+  struct Reach {
+    std::int16_t dx, dy, x_need, y_need;
   };
   struct Edge {
     double x0, y0, x1, y1;
@@ -90,14 +100,24 @@ class LogPolarSegmenter {
 
   Params params_;
   double xi_step_ = 0.0;
-  std::vector<Sample> grid_;         // n_θ × n_ρ offsets
+  int stride_ = 0;                   // n_θ rounded up to a multiple of 16
+  std::vector<Tap> taps_;            // n_θ × n_ρ, row θ_j then bin ρ_i
+  std::vector<Reach> reach_;         // the same order
   std::vector<double> cos_, sin_;    // per θ row
-  std::vector<float> planes_;        // 5 channels × n_θ × n_ρ
-  std::vector<double> row_;          // one row of one channel
-  std::vector<double> prefix_;
+  // Bin-major planes (index i · stride + j), so that the per-row sums of the split run across
+  // rows: b, g, r (grey levels × 32), then the five channels.
+  std::vector<std::uint16_t> colour_;  // 3 × n_ρ × stride
+  std::vector<float> planes_;          // 5 × n_ρ × stride
+  std::vector<float> weights_;         // w_k of the split for full rows
+  std::vector<float> mean_, total_, gain_;  // per row (stride)
+  std::vector<std::int32_t> best_k_;                 // per row (stride)
+  std::vector<double> row_;            // one truncated row
+  std::size_t step_ = 0;             // frame step the offsets were computed for
   std::vector<double> errors_, totals_;  // per channel × row
   std::vector<int> splits_;              // per channel × row: inner bins
   std::vector<double> u_, u_smooth_;     // border in bin units, per row
+  int radius_steps_ = 0;                 // u is a multiple of 1 / radius_steps_ (after the shift by 0.5)
+  std::vector<double> radius_table_;     // e^{u ξ-step} on that grid
   std::vector<Edge> edges_;
   std::vector<int> order_;           // edges by y_first
   std::vector<int> active_;

@@ -5,6 +5,8 @@
 #include <opencv2/core.hpp>
 
 #include <array>
+#include <cmath>
+#include <cstddef>
 
 namespace sensorimotor {
 
@@ -26,7 +28,14 @@ using OpponentValues = std::array<float, kOpponentChannels>;
 /// With `rectify`, negative R, G, B, Y are set to 0 (the broadly tuned colour channels of
 /// Itti, Koch and Niebur, which these formulas are): a colour then excites only its own
 /// channel, e.g. yellow raises Y (and R, G by half) but no longer drives B negative.
-[[nodiscard]] OpponentValues opponent(float r, float g, float b, bool rectify = true);
+[[nodiscard]] inline OpponentValues opponent(float r, float g, float b, bool rectify = true) {
+  OpponentValues v{r - 0.5f * (g + b), g - 0.5f * (b + r), b - 0.5f * (r + g), 0.5f * (r + g) - 0.5f * std::abs(r - g) - b,
+                   (r + g + b) * (1.0f / 3.0f)};
+  if (rectify) {
+    for (std::size_t c = 0; c < 4; ++c) v[c] = v[c] > 0.0f ? v[c] : 0.0f;
+  }
+  return v;
+}
 
 /// The channels of every pixel of a BGR image: five CV_32FC1 images of its size, indexed by
 /// OpponentChannel (each reallocated only when needed).
