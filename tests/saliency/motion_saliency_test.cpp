@@ -336,6 +336,43 @@ TEST(MotionSaliency, ArmAndBallSceneGivesTwoTrackedRegions) {
   EXPECT_EQ(frames_with_arm, 28) << "the arm keeps one id";
 }
 
+TEST(MotionSaliency, DefaultsWorkOnTheNoisyArmWorldCamera) {
+  // Camera noise (σ = 2 per channel), flicker and a person with a ball: the noise floor keeps
+  // the regions on the motion (with noise_floor = 0 this fails: 47 of 149 frames), and a
+  // region lies on the arm in most frames.
+  tb::DeterministicClock clock;
+  tb::ArmWorld::Params p;
+  p.distractor = tb::ArmWorld::Distractor::random;
+  tb::ArmWorld world(clock, p);
+  sm::MotionSaliency saliency;
+  int frames = 0, fresh = 0, region_on_arm = 0;
+  const cv::Rect view(0, 0, tb::ArmWorld::kViewSize.width, tb::ArmWorld::kViewSize.height);
+  auto near_arm = [&](cv::Point2d q) {
+    const cv::Rect box = cv::Rect(static_cast<int>(q.x) - 8, static_cast<int>(q.y) - 8, 16, 16) & view;
+    return box.area() > 0 && cv::countNonZero(world.body_mask()(box)) > 0;
+  };
+  for (int k = 0; k < 150; ++k) {
+    Eigen::VectorXd v(3);
+    v << 0.8 * std::sin(k / 10.0), 0.6 * std::cos(k / 7.0), 0.0;
+    world.arm().command_velocities(v);
+    clock.advance(1 / 30.0);
+    const auto frame = world.camera().grab();
+    ASSERT_TRUE(frame.has_value());
+    const auto& r = saliency.update(frame->image, frame->stamp);
+    if (k == 0) continue;
+    ++frames;
+    fresh += r.fresh;
+    for (const auto& reg : r.regions) {
+      if (reg.fresh && near_arm(reg.position)) {
+        ++region_on_arm;
+        break;
+      }
+    }
+  }
+  EXPECT_GE(fresh, frames - 5);
+  EXPECT_GE(region_on_arm, frames * 8 / 10);
+}
+
 TEST(MotionSaliency, AllocatesNothingAfterTheFirstFrame) {
   const tb::MovingShapes scene = tb::MovingShapes::arm_and_ball();
   std::vector<cv::Mat> frames;
