@@ -34,7 +34,7 @@ target_compile_features(sensorimotor INTERFACE cxx_std_17)
 sensorimotor_add_module(core SOURCES src/core/image.cpp)
 sensorimotor_add_module(robot DEPENDS core)
 sensorimotor_add_module(saliency SOURCES src/saliency/motion_saliency.cpp src/saliency/motion_kernel.cpp src/saliency/motion_kernel_baseline.cpp src/saliency/motion_kernel_avx2.cpp src/saliency/motion_kernel_avx512.cpp DEPENDS core)
-sensorimotor_add_module(logpolar SOURCES src/logpolar/log_polar_segmenter.cpp src/logpolar/opponent.cpp src/logpolar/two_level_split.cpp DEPENDS core)
+sensorimotor_add_module(logpolar SOURCES src/logpolar/log_polar_segmenter.cpp src/logpolar/opponent.cpp src/logpolar/two_level_split.cpp src/logpolar/split_kernel.cpp src/logpolar/split_kernel_baseline.cpp src/logpolar/split_kernel_avx2.cpp src/logpolar/split_kernel_avx512.cpp DEPENDS core)
 
 # The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.
 if(SENSORIMOTOR_BUILD_EXAMPLES OR SENSORIMOTOR_BUILD_TESTS OR SENSORIMOTOR_BUILD_BENCHMARKS)

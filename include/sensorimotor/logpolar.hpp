@@ -6,4 +6,5 @@
 
 #include <sensorimotor/logpolar/log_polar_segmenter.hpp>
 #include <sensorimotor/logpolar/opponent.hpp>
+#include <sensorimotor/logpolar/split_kernel.hpp>
 #include <sensorimotor/logpolar/two_level_split.hpp>

@@ -33,11 +33,11 @@ void LogPolarSegmenter::Params::validate() const {
 
 LogPolarSegmenter::LogPolarSegmenter() : LogPolarSegmenter(Params()) {}
 
-LogPolarSegmenter::LogPolarSegmenter(const Params& params) : params_(params) {
+LogPolarSegmenter::LogPolarSegmenter(const Params& params) : params_(params), path_(detail::fastest_row_split()) {
   params_.validate();
   const int nr = params_.rho_bins;
   const int nt = params_.theta_bins;
-  stride_ = (nt + 15) / 16 * 16;
+  stride_ = (nt + detail::kRowSplitBlock - 1) / detail::kRowSplitBlock * detail::kRowSplitBlock;
   const auto cells = static_cast<std::size_t>(nr) * static_cast<std::size_t>(stride_);
   xi_step_ = std::log(params_.radius) / nr;  // eq. (4): ξ = ln r on a uniform grid
   taps_.resize(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nt));
@@ -274,49 +274,9 @@ void LogPolarSegmenter::split_channels() {
   const float flat = kFlatVariance * static_cast<float>(samples);
   for (int c = 0; c < kOpponentChannels; ++c) {
     const float* v = &planes_[static_cast<std::size_t>(c) * cells];
-    // As detail::split_row for every full row at once, 16 rows at a time as four independent
-    // chains (the sums are latency-bound otherwise): first the mean m and Σ (v − m)², then,
-    // with S_k = Σ_{i≤k} v_i and P_k = S_k − (k + 1) m, the first maximum of P_k² w_k.
-    for (int j0 = 0; j0 < stride; j0 += 16) {
-#if CV_SIMD128
-      const float* col = v + j0;
-      cv::v_float32x4 s0 = cv::v_setzero_f32(), s1 = s0, s2 = s0, s3 = s0;
-      cv::v_float32x4 q0 = s0, q1 = s0, q2 = s0, q3 = s0;
-      for (int i = 0; i < nr; ++i, col += stride) {
-        const cv::v_float32x4 x0 = cv::v_load(col), x1 = cv::v_load(col + 4);
-        const cv::v_float32x4 x2 = cv::v_load(col + 8), x3 = cv::v_load(col + 12);
-        s0 += x0;
-        s1 += x1;
-        s2 += x2;
-        s3 += x3;
-        q0 = cv::v_fma(x0, x0, q0);
-        q1 = cv::v_fma(x1, x1, q1);
-        q2 = cv::v_fma(x2, x2, q2);
-        q3 = cv::v_fma(x3, x3, q3);
-      }
-      const cv::v_float32x4 inv_n = cv::v_setall_f32(1.0f / static_cast<float>(nr));
-      const cv::v_float32x4 m0 = s0 * inv_n, m1 = s1 * inv_n, m2 = s2 * inv_n, m3 = s3 * inv_n;
-      cv::v_store(mean + j0, m0);
-      cv::v_store(mean + j0 + 4, m1);
-      cv::v_store(mean + j0 + 8, m2);
-      cv::v_store(mean + j0 + 12, m3);
-      cv::v_store(total + j0, q0 - s0 * m0);  // Σ (v − m)² = Σ v² − m Σ v
-      cv::v_store(total + j0 + 4, q1 - s1 * m1);
-      cv::v_store(total + j0 + 8, q2 - s2 * m2);
-      cv::v_store(total + j0 + 12, q3 - s3 * m3);
-#else
-      for (int j = j0; j < j0 + 16; ++j) {
-        float sum = 0.0f, sq = 0.0f;
-        for (int i = 0; i < nr; ++i) {
-          const float x = v[static_cast<std::size_t>(i) * stride + j];
-          sum += x;
-          sq += x * x;
-        }
-        mean[j] = sum / static_cast<float>(nr);
-        total[j] = sq - sum * mean[j];
-      }
-#endif
-    }
+    // As detail::split_row for every full row at once (rows across SIMD lanes): the mean m
+    // and Σ (v − m)².
+    detail::row_moments(path_, v, nr, stride, stride, mean, total);
     // Rows cut by the frame border, one by one.
     double error = 0.0, all = 0.0;
     for (int j = 0; j < nt; ++j) {
@@ -342,43 +302,8 @@ void LogPolarSegmenter::split_channels() {
       blob_.channel_errors[static_cast<std::size_t>(c)] = 1.0;
       continue;
     }
-    for (int j0 = 0; j0 < stride; j0 += 16) {
-#if CV_SIMD128
-      // Two chains of 4 rows at a time keep everything in registers.
-      for (int h = j0; h < j0 + 16; h += 8) {
-        const float* col = v + h;
-        const cv::v_float32x4 m0 = cv::v_load(mean + h), m1 = cv::v_load(mean + h + 4);
-        cv::v_float32x4 c0 = cv::v_setzero_f32(), c1 = c0;
-        cv::v_float32x4 g0 = cv::v_setall_f32(-1.0f), g1 = g0;
-        cv::v_int32x4 a0 = cv::v_setzero_s32(), a1 = a0;
-        for (int k = 0; k + 1 < nr; ++k, col += stride) {
-          const cv::v_float32x4 w = cv::v_setall_f32(weights_[static_cast<std::size_t>(k)]);
-          const cv::v_float32x4 kk1 = cv::v_setall_f32(static_cast<float>(k + 1));
-          const cv::v_int32x4 kk = cv::v_setall_s32(k);
-          c0 += cv::v_load(col);
-          c1 += cv::v_load(col + 4);
-          const cv::v_float32x4 p0 = c0 - kk1 * m0, p1 = c1 - kk1 * m1;
-          const cv::v_float32x4 e0 = p0 * p0 * w, e1 = p1 * p1 * w;
-          const cv::v_float32x4 b0 = e0 > g0, b1 = e1 > g1;
-          g0 = cv::v_max(e0, g0);
-          g1 = cv::v_max(e1, g1);
-          a0 = cv::v_select(cv::v_reinterpret_as_s32(b0), kk, a0);
-          a1 = cv::v_select(cv::v_reinterpret_as_s32(b1), kk, a1);
-        }
-        cv::v_store(gain + h, g0);
-        cv::v_store(gain + h + 4, g1);
-        cv::v_store(best_k + h, a0);
-        cv::v_store(best_k + h + 4, a1);
-      }
-#else
-      for (int j = j0; j < j0 + 16; ++j) {
-        for (int i = 0; i < nr; ++i) row_[static_cast<std::size_t>(i)] = v[static_cast<std::size_t>(i) * stride + j];
-        const TwoLevelSplit sp = detail::split_row(row_.data(), nr, nullptr);
-        gain[j] = static_cast<float>(sp.total - sp.error);
-        best_k[j] = sp.last_inner;
-      }
-#endif
-    }
+    // Then the first maximum of P_k² w_k with P_k = S_k − (k + 1) m, S_k = Σ_{i≤k} v_i.
+    detail::row_best_splits(path_, v, nr, stride, stride, mean, weights_.data(), gain, best_k);
     for (int j = 0; j < nt; ++j) {
       if (blob_.valid_bins[static_cast<std::size_t>(j)] != nr) continue;
       const std::size_t at = static_cast<std::size_t>(c) * nt + j;
@@ -425,14 +350,17 @@ void LogPolarSegmenter::split_channels() {
 void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
   const int nt = params_.theta_bins;
   const int w = frame.cols, h = frame.rows;
+  // The mask and I_b live in frame-size buffers that are black outside the last blob's box.
   if (blob_.mask.size() != frame.size() || blob_.mask.type() != CV_8UC1) {
     blob_.mask.create(frame.size(), CV_8UC1);
     blob_.mask.setTo(0);
     crop_.create(frame.size(), CV_8UC3);
+    crop_.setTo(0);
     cleared_ = cv::Rect();
   } else if (!cleared_.empty()) {
     for (int y = cleared_.y; y < cleared_.y + cleared_.height; ++y) {
       std::memset(blob_.mask.ptr<std::uint8_t>(y) + cleared_.x, 0, static_cast<std::size_t>(cleared_.width));
+      std::memset(crop_.ptr<std::uint8_t>(y) + 3 * cleared_.x, 0, static_cast<std::size_t>(3 * cleared_.width));
     }
   }
 
@@ -479,6 +407,8 @@ void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
       const int xb = std::min(w, static_cast<int>(std::ceil(crossings_[p + 1])));
       if (xa >= xb) continue;
       std::memset(row + xa, 255, static_cast<std::size_t>(xb - xa));
+      std::memcpy(crop_.ptr<std::uint8_t>(y) + 3 * xa, frame.ptr<std::uint8_t>(y) + 3 * xa,
+                  static_cast<std::size_t>(3 * (xb - xa)));
       area += xb - xa;
       x_lo = std::min(x_lo, xa);
       x_hi = std::max(x_hi, xb - 1);
@@ -489,28 +419,8 @@ void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
   blob_.area = area;
   blob_.bbox = area > 0 ? cv::Rect(x_lo, y_lo, x_hi - x_lo + 1, y_hi - y_lo + 1) : cv::Rect();
   cleared_ = blob_.bbox;
-  // I_b: the frame inside the box, black outside the mask, in a buffer reused between calls.
-  blob_.image = crop_(cv::Rect(0, 0, blob_.bbox.width, blob_.bbox.height));
-  if (area > 0) {
-    for (int y = 0; y < blob_.bbox.height; ++y) {
-      const std::uint8_t* m = blob_.mask.ptr<std::uint8_t>(blob_.bbox.y + y) + blob_.bbox.x;
-      const std::uint8_t* src = frame.ptr<std::uint8_t>(blob_.bbox.y + y) + 3 * blob_.bbox.x;
-      std::uint8_t* dst = blob_.image.ptr<std::uint8_t>(y);
-      // Runs of the mask (a row of the polygon is a few spans): copy the 255 runs, zero the rest.
-      for (int x = 0; x < blob_.bbox.width;) {
-        const std::uint8_t value = m[x];
-        int end = x + 1;
-        while (end < blob_.bbox.width && m[end] == value) ++end;
-        const auto bytes = static_cast<std::size_t>(3 * (end - x));
-        if (value != 0) {
-          std::memcpy(dst + 3 * x, src + 3 * x, bytes);
-        } else {
-          std::memset(dst + 3 * x, 0, bytes);
-        }
-        x = end;
-      }
-    }
-  }
+  // I_b: the frame inside the box, black outside the mask (a view of the reused buffer).
+  blob_.image = area > 0 ? crop_(blob_.bbox) : crop_(cv::Rect(0, 0, 0, 0));
 }
 
 }  // namespace sensorimotor

@@ -3,6 +3,7 @@
 /// Log-polar blob segmentation around a point (000 §III-A, eq. 4–7, Fig. 4–5).
 
 #include <sensorimotor/logpolar/opponent.hpp>
+#include <sensorimotor/logpolar/split_kernel.hpp>
 
 #include <opencv2/core.hpp>
 
@@ -99,8 +100,9 @@ class LogPolarSegmenter {
   void rasterise(const cv::Mat& frame);
 
   Params params_;
+  detail::RowSplitPath path_;
   double xi_step_ = 0.0;
-  int stride_ = 0;                   // n_θ rounded up to a multiple of 16
+  int stride_ = 0;                   // n_θ rounded up to a multiple of detail::kRowSplitBlock
   std::vector<Tap> taps_;            // n_θ × n_ρ, row θ_j then bin ρ_i
   std::vector<Reach> reach_;         // the same order
   std::vector<double> cos_, sin_;    // per θ row
@@ -122,7 +124,7 @@ class LogPolarSegmenter {
   std::vector<int> order_;           // edges by y_first
   std::vector<int> active_;
   std::vector<double> crossings_;
-  cv::Mat crop_;                     // frame-size buffer behind blob_.image
+  cv::Mat crop_;                     // frame-size buffer behind blob_.image (I_b at frame coordinates)
   cv::Rect cleared_;                 // the part of blob_.mask that may hold 255
   LogPolarBlob blob_;
 };
