@@ -10,6 +10,8 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 namespace sm = sensorimotor;
 namespace tb = sensorimotor::testbed;
@@ -179,6 +181,19 @@ TEST(LogPolarSegmenter, AllocatesNothingAfterTheFirstCall) {
   EXPECT_EQ(seg.blob().mask.data, mask);
   // The previous blob is cleared: only the last one is in the mask.
   EXPECT_EQ(cv::countNonZero(seg.blob().mask), seg.blob().area);
+}
+
+TEST(LogPolarSegmenter, MovableNotCopyable) {
+  static_assert(std::is_move_constructible_v<sm::LogPolarSegmenter> && std::is_move_assignable_v<sm::LogPolarSegmenter>);
+  static_assert(!std::is_copy_constructible_v<sm::LogPolarSegmenter>);
+  const tb::MovingShapes scene({160, 120}, 4, {disk({80.0, 60.0}, 20.0, cv::Scalar(30, 30, 220))});
+  const cv::Mat frame = scene.render(0.0);
+  sm::LogPolarSegmenter a;
+  const int area = a.segment(frame, {80.0, 60.0}).area;
+  sm::LogPolarSegmenter b(std::move(a));
+  EXPECT_EQ(b.blob().area, area);
+  EXPECT_EQ(b.segment(frame, {80.0, 60.0}).area, area);
+  EXPECT_EQ(cv::countNonZero(b.blob().mask), area);
 }
 
 TEST(LogPolarSegmenter, BadInputThrows) {

@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace sm = sensorimotor;
@@ -386,6 +388,23 @@ TEST(MotionSaliency, AllocatesNothingAfterTheFirstFrame) {
   EXPECT_EQ(sm::test::allocation_count(), before);
   EXPECT_EQ(saliency.difference().data, diff);
   EXPECT_FALSE(saliency.result().regions.empty());
+}
+
+TEST(MotionSaliency, MovableNotCopyable) {
+  static_assert(std::is_move_constructible_v<sm::MotionSaliency> && std::is_move_assignable_v<sm::MotionSaliency>);
+  static_assert(!std::is_copy_constructible_v<sm::MotionSaliency> && !std::is_copy_assignable_v<sm::MotionSaliency>);
+  sm::MotionSaliency a, reference;
+  for (int k = 0; k < 2; ++k) {
+    a.update(box_frame({100, 100}, 10 + 5 * k, 10, 20, 20), 0.1 * k);
+    reference.update(box_frame({100, 100}, 10 + 5 * k, 10, 20, 20), 0.1 * k);
+  }
+  sm::MotionSaliency b(std::move(a));
+  const auto& r = b.update(box_frame({100, 100}, 20, 10, 20, 20), 0.2);
+  const auto& expected = reference.update(box_frame({100, 100}, 20, 10, 20, 20), 0.2);
+  EXPECT_EQ(r.position, expected.position);
+  EXPECT_EQ(r.velocity, expected.velocity);
+  ASSERT_EQ(r.regions.size(), expected.regions.size());
+  EXPECT_EQ(r.regions[0].id, expected.regions[0].id);
 }
 
 TEST(MotionSaliency, ResetAcceptsANewSizeAndIdsKeepGrowing) {

@@ -47,7 +47,8 @@ struct LogPolarBlob {
 /// between the last inner and the first outer bin, is smoothed by a circular moving average
 /// over 2 · smoothing + 1 rows; the blob is the star-shaped polygon of the smoothed border.
 ///
-/// segment() allocates nothing after the first call with a given frame size.
+/// The per-row splits run across rows in SIMD registers (baseline, AVX2 or AVX-512, chosen at
+/// run time). segment() allocates nothing after the first call with a given frame size.
 class LogPolarSegmenter {
  public:
   struct Params {
@@ -63,6 +64,12 @@ class LogPolarSegmenter {
 
   LogPolarSegmenter();
   explicit LogPolarSegmenter(const Params& params);
+  // Movable, not copyable: the mask and I_b buffers would be shared (cv::Mat copies are shallow).
+  LogPolarSegmenter(const LogPolarSegmenter&) = delete;
+  LogPolarSegmenter& operator=(const LogPolarSegmenter&) = delete;
+  LogPolarSegmenter(LogPolarSegmenter&&) = default;
+  LogPolarSegmenter& operator=(LogPolarSegmenter&&) = default;
+  ~LogPolarSegmenter() = default;
 
   /// Segments the blob of `frame` around `centre`.
   /// \param frame BGR CV_8UC3.

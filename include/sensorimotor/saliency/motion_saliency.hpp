@@ -60,8 +60,9 @@ struct SaliencyResult {
 /// with its arm when several things move (000 §IV-B, Table IV: a single centre of mass is
 /// pulled between the arm and a waved ball).
 ///
-/// One fused pass over the pixels computes grey, difference, mass and the moments (SIMD,
-/// AVX2 when available); after the first frame update() allocates nothing.
+/// One fused pass over the pixels computes grey, difference, mass and the moments (SIMD:
+/// baseline, AVX2 or AVX-512, chosen at run time); after the first frame update() allocates
+/// nothing.
 class MotionSaliency {
  public:
   struct Params {
@@ -89,6 +90,12 @@ class MotionSaliency {
 
   MotionSaliency();
   explicit MotionSaliency(const Params& params);
+  // Movable, not copyable: the image buffers would be shared (cv::Mat copies are shallow).
+  MotionSaliency(const MotionSaliency&) = delete;
+  MotionSaliency& operator=(const MotionSaliency&) = delete;
+  MotionSaliency(MotionSaliency&&) = default;
+  MotionSaliency& operator=(MotionSaliency&&) = default;
+  ~MotionSaliency() = default;
 
   /// Processes one frame. The first frame (after construction or reset()) only stores its
   /// grey image: no fresh point, zero mass. Later frames must have the first frame's size.
