@@ -252,7 +252,7 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
   }
 #endif
   for (; k < cells; ++k) {
-    const OpponentValues v = opponent(r[k] / 32.0f, g[k] / 32.0f, b[k] / 32.0f, params_.rectify);
+    const OpponentValues v = detail::opponent_unchecked(r[k] / 32.0f, g[k] / 32.0f, b[k] / 32.0f, params_.rectify);
     for (int c = 0; c < kOpponentChannels; ++c) out[c][k] = v[static_cast<std::size_t>(c)];
   }
 }

@@ -21,6 +21,14 @@ const char* to_string(OpponentChannel channel) {
   return "?";
 }
 
+// 000 §III-A, Fig. 5.
+OpponentValues opponent(float r, float g, float b, bool rectify) {
+  check::finite(r, "opponent", "r");
+  check::finite(g, "opponent", "g");
+  check::finite(b, "opponent", "b");
+  return detail::opponent_unchecked(r, g, b, rectify);
+}
+
 void opponent_channels(const cv::Mat& bgr, std::array<cv::Mat, kOpponentChannels>& channels, bool rectify) {
   check::image_type(bgr, CV_8UC3, "opponent_channels", "bgr");
   for (cv::Mat& c : channels) c.create(bgr.size(), CV_32FC1);
@@ -29,7 +37,7 @@ void opponent_channels(const cv::Mat& bgr, std::array<cv::Mat, kOpponentChannels
     float* out[kOpponentChannels];
     for (int c = 0; c < kOpponentChannels; ++c) out[c] = channels[static_cast<std::size_t>(c)].ptr<float>(y);
     for (int x = 0; x < bgr.cols; ++x) {
-      const OpponentValues v = opponent(p[3 * x + 2], p[3 * x + 1], p[3 * x], rectify);
+      const OpponentValues v = detail::opponent_unchecked(p[3 * x + 2], p[3 * x + 1], p[3 * x], rectify);
       for (int c = 0; c < kOpponentChannels; ++c) out[c][x] = v[static_cast<std::size_t>(c)];
     }
   }

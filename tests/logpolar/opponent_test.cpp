@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace sm = sensorimotor;
 
 TEST(Opponent, ChannelsOfKnownColours) {
@@ -24,6 +26,8 @@ TEST(Opponent, ChannelsOfKnownColours) {
   EXPECT_FLOAT_EQ(y2[0], 220.0f - 115.0f);
   EXPECT_FLOAT_EQ(sm::opponent(10, 10, 10, true)[0], 0.0f);
   EXPECT_FLOAT_EQ(sm::opponent(10, 10, 10, true)[4], 10.0f);
+  SM_EXPECT_INVALID((void)sm::opponent(std::numeric_limits<float>::quiet_NaN(), 1, 1), "opponent", "r", "finite");
+  SM_EXPECT_INVALID((void)sm::opponent(1, 1, std::numeric_limits<float>::infinity()), "opponent", "b", "finite");
   EXPECT_STREQ(sm::to_string(sm::OpponentChannel::Y), "Y");
   EXPECT_STREQ(sm::to_string(sm::OpponentChannel::I), "I");
 }

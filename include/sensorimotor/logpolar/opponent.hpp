@@ -22,13 +22,10 @@ inline constexpr int kOpponentChannels = 5;
 /// Channel values of one colour, indexed by OpponentChannel.
 using OpponentValues = std::array<float, kOpponentChannels>;
 
-/// The channels of one colour (r, g, b in grey levels, 0–255), 000 §III-A:
-///   R = r − (g + b)/2,  G = g − (b + r)/2,  B = b − (r + g)/2,
-///   Y = (r + g)/2 − |r − g|/2 − b,  I = (r + g + b)/3.
-/// With `rectify`, negative R, G, B, Y are set to 0 (the broadly tuned colour channels of
-/// Itti, Koch and Niebur, which these formulas are): a colour then excites only its own
-/// channel, e.g. yellow raises Y (and R, G by half) but no longer drives B negative.
-[[nodiscard]] inline OpponentValues opponent(float r, float g, float b, bool rectify = true) {
+namespace detail {
+
+/// opponent() without the input check (the per-sample path of LogPolarSegmenter).
+[[nodiscard]] inline OpponentValues opponent_unchecked(float r, float g, float b, bool rectify) {
   OpponentValues v{r - 0.5f * (g + b), g - 0.5f * (b + r), b - 0.5f * (r + g), 0.5f * (r + g) - 0.5f * std::abs(r - g) - b,
                    (r + g + b) * (1.0f / 3.0f)};
   if (rectify) {
@@ -36,6 +33,17 @@ using OpponentValues = std::array<float, kOpponentChannels>;
   }
   return v;
 }
+
+}  // namespace detail
+
+/// The channels of one colour (r, g, b in grey levels, 0–255), 000 §III-A:
+///   R = r − (g + b)/2,  G = g − (b + r)/2,  B = b − (r + g)/2,
+///   Y = (r + g)/2 − |r − g|/2 − b,  I = (r + g + b)/3.
+/// With `rectify`, negative R, G, B, Y are set to 0 (the broadly tuned colour channels of
+/// Itti, Koch and Niebur, which these formulas are): a colour then excites only its own
+/// channel, e.g. yellow raises Y (and R, G by half) but no longer drives B negative.
+/// \throws InvalidArgument when r, g or b is not finite.
+[[nodiscard]] OpponentValues opponent(float r, float g, float b, bool rectify = true);
 
 /// The channels of every pixel of a BGR image: five CV_32FC1 images of its size, indexed by
 /// OpponentChannel (each reallocated only when needed).
