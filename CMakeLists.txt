@@ -40,6 +40,10 @@ sensorimotor_add_module(memory SOURCES src/memory/visuomotor_memory.cpp DEPENDS 
 sensorimotor_add_module(motor DEPENDS core)
 sensorimotor_add_module(servo SOURCES src/servo/image_jacobian.cpp src/servo/joint_limits.cpp src/servo/task_solver.cpp src/servo/view_angles.cpp src/servo/view_controller.cpp DEPENDS core)
 
+# Loops: compose modules and talk to the robot only through the robot interfaces.
+sensorimotor_add_module(body SOURCES src/body/body_definition.cpp src/body/motor_pattern.cpp src/body/body_explorer.cpp
+                        DEPENDS core robot saliency logpolar correlation memory motor)
+
 # The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.
 if(SENSORIMOTOR_BUILD_EXAMPLES OR SENSORIMOTOR_BUILD_TESTS OR SENSORIMOTOR_BUILD_BENCHMARKS)
   add_subdirectory(examples/testbed)

@@ -257,6 +257,36 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
   }
 }
 
+// Mean of channel plane `v` over the inner bins of every row (its splits) against the mean
+// over the outer bins.
+bool LogPolarSegmenter::inner_carries_colour(const float* v, int channel) const {
+  const int nr = params_.rho_bins;
+  const int nt = params_.theta_bins;
+  const int* split = &splits_[static_cast<std::size_t>(channel) * nt];
+  const int* valid = blob_.valid_bins.data();
+  double inner = 0.0, outer = 0.0;
+  long inner_n = 0, outer_n = 0;
+  for (int i = 0; i < nr; ++i) {  // bin-major: one ρ bin of every θ row is contiguous
+    const float* row = v + static_cast<std::size_t>(i) * stride_;
+    float in_sum = 0.0f, out_sum = 0.0f;
+    int in_n = 0, out_n = 0;
+    for (int j = 0; j < nt; ++j) {
+      const bool is_inner = i < split[j] && i < valid[j];
+      const bool is_outer = i >= split[j] && i < valid[j];
+      in_sum += is_inner ? row[j] : 0.0f;
+      out_sum += is_outer ? row[j] : 0.0f;
+      in_n += is_inner;
+      out_n += is_outer;
+    }
+    inner += in_sum;
+    outer += out_sum;
+    inner_n += in_n;
+    outer_n += out_n;
+  }
+  if (inner_n == 0 || outer_n == 0) return false;
+  return inner / static_cast<double>(inner_n) > outer / static_cast<double>(outer_n);
+}
+
 // eq. (6)–(7) on every row of every channel; the least-error channel's border, smoothed.
 // Full rows are split together, each sum running across the rows (bin-major planes); rows
 // cut by the frame border are split one by one by detail::split_row.
@@ -314,9 +344,21 @@ void LogPolarSegmenter::split_channels() {
     blob_.channel_errors[static_cast<std::size_t>(c)] = all > flat ? error / all : 1.0;
   }
   // The least error wins; ties go to I, the channel of objects without a particular colour.
+  // 000 §III-A: "if the object has a particular color in R, G, B, or Y, it is segmented by
+  // this color channel": a colour channel wins only when the inner part (the object at the
+  // centre) carries more of its colour than the outer part, else a neutral object next to a
+  // coloured patch of background would be cut along the patch (checked lazily, winner first).
   int best = static_cast<int>(OpponentChannel::I);
-  for (int c = 0; c < static_cast<int>(OpponentChannel::I); ++c) {
-    if (blob_.channel_errors[static_cast<std::size_t>(c)] < blob_.channel_errors[static_cast<std::size_t>(best)]) best = c;
+  for (;;) {
+    best = static_cast<int>(OpponentChannel::I);
+    for (int c = 0; c < static_cast<int>(OpponentChannel::I); ++c) {
+      if (blob_.channel_errors[static_cast<std::size_t>(c)] < blob_.channel_errors[static_cast<std::size_t>(best)]) best = c;
+    }
+    if (best == static_cast<int>(OpponentChannel::I) ||
+        inner_carries_colour(&planes_[static_cast<std::size_t>(best) * cells], best)) {
+      break;
+    }
+    blob_.channel_errors[static_cast<std::size_t>(best)] = 1.0;
   }
   blob_.channel = static_cast<OpponentChannel>(best);
   blob_.error = blob_.channel_errors[static_cast<std::size_t>(best)];

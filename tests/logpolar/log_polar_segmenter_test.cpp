@@ -81,6 +81,26 @@ TEST(LogPolarSegmenter, ColourPicksItsChannel) {
   }
 }
 
+// A neutral grey disk inside a red ring on a textured wall: R explains the window well (0
+// inside, high on the ring) but the object does not carry red, so the intensity channel must
+// cut it (000 §III-A: "Otherwise, the intensity channel is applied").
+TEST(LogPolarSegmenter, NeutralObjectBesideAColouredPatchIsCutOnIntensity) {
+  const cv::Mat wall = tb::textured_background({320, 240}, 9);
+  cv::Mat frame = wall.clone();
+  cv::circle(frame, {160, 120}, 56, cv::Scalar(40, 40, 210), cv::FILLED);  // red patch of background
+  cv::circle(frame, {160, 120}, 24, cv::Scalar::all(40), cv::FILLED);      // the dark grey object
+  cv::Mat truth = cv::Mat::zeros(frame.size(), CV_8UC1);
+  cv::circle(truth, {160, 120}, 24, cv::Scalar(255), cv::FILLED);
+  sm::LogPolarSegmenter seg;
+  const sm::LogPolarBlob& blob = seg.segment(frame, {160.0, 120.0});
+  EXPECT_EQ(blob.channel, sm::OpponentChannel::I) << "errors R " << blob.channel_errors[0] << " I " << blob.channel_errors[4];
+  EXPECT_GE(iou(blob.mask, truth), 0.9);
+  // A red object on the same wall: it carries the colour and R cuts it.
+  frame = wall.clone();
+  cv::circle(frame, {160, 120}, 24, cv::Scalar(40, 40, 210), cv::FILLED);
+  EXPECT_EQ(seg.segment(frame, {160.0, 120.0}).channel, sm::OpponentChannel::R);
+}
+
 TEST(LogPolarSegmenter, SamplesTheLogPolarGridBilinearly) {
   // Independent reference for eq. (4)–(5): cv::remap (bilinear) at the grid points
   // c + e^{i ln(R)/n_ρ} (cos θ_j, sin θ_j), θ_j = 2π j / n_θ, rows θ and columns ρ.

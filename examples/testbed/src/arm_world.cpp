@@ -14,7 +14,7 @@ namespace {
 constexpr double kPixelsPerRad = 400.0;
 const cv::Point2d kShoulder(330.0, 560.0);
 constexpr double kUpperArm = 170.0, kForearm = 140.0, kHandLength = 45.0, kStickLength = 90.0;
-constexpr int kUpperArmWidth = 26, kForearmWidth = 22, kHandWidth = 20, kStickWidth = 8;
+constexpr int kUpperArmWidth = 36, kForearmWidth = 32, kHandWidth = 34, kStickWidth = 10;
 constexpr double kBallRadius = 16.0;
 constexpr double kMirrorLine = 500.0;  // x of the vertical line the mirroring person reflects the hand about
 constexpr int kNoiseBank = 6;
@@ -44,6 +44,16 @@ ArmPoints arm_points(const Eigen::VectorXd& arm_q) {
   p.wrist = along(p.elbow, phi2, kForearm);
   p.tip = along(p.wrist, phi3, kHandLength);
   return p;
+}
+
+cv::Point view_origin(const Eigen::VectorXd& head_q) {
+  check::vector_size(head_q, ArmWorld::kHeadJoints, "view_origin", "head_q");
+  check::finite(head_q, "view_origin", "head_q");
+  const double cx = 400.0 + kPixelsPerRad * head_q[0];
+  const double cy = 300.0 - kPixelsPerRad * head_q[1];
+  const cv::Size view = ArmWorld::kViewSize, wall = ArmWorld::kWallSize;
+  return {std::clamp(static_cast<int>(std::lround(cx - view.width / 2.0)), 0, wall.width - view.width),
+          std::clamp(static_cast<int>(std::lround(cy - view.height / 2.0)), 0, wall.height - view.height)};
 }
 
 void ArmWorld::Params::validate() const {
@@ -196,10 +206,13 @@ void ArmWorld::step_ball(double dt) {
   const double stepped = ball_speed_ * dt;
   if (dist <= stepped) {
     ball_ = ball_target_;
-    // The person picks a new point in the arm's workspace (often in front of the arm), a
-    // speed like the arm's, and sometimes pauses.
-    std::uniform_real_distribution<double> ux(200.0, 560.0), uy(180.0, 440.0), speed(80.0, 220.0), u01(0.0, 1.0);
-    ball_target_ = cv::Point2d(ux(rng_), uy(rng_));
+    // The person, standing to the left of the arm, picks a new point on their side of the
+    // view, or (one time in four) across the arm's workspace, a speed like the arm's, and
+    // sometimes pauses.
+    std::uniform_real_distribution<double> own_x(150.0, 340.0), across_x(340.0, 560.0), uy(180.0, 430.0),
+        speed(80.0, 220.0), u01(0.0, 1.0);
+    const bool across = u01(rng_) < 0.25;
+    ball_target_ = cv::Point2d(across ? across_x(rng_) : own_x(rng_), uy(rng_));
     ball_speed_ = speed(rng_);
     ball_pause_ = u01(rng_) < 0.35 ? 0.3 + 1.5 * u01(rng_) : 0.0;
   } else {
@@ -207,21 +220,15 @@ void ArmWorld::step_ball(double dt) {
   }
 }
 
-cv::Point2d ArmWorld::view_origin(const Eigen::VectorXd& head_q) const {
-  const double cx = 400.0 + kPixelsPerRad * head_q[0];
-  const double cy = 300.0 - kPixelsPerRad * head_q[1];
-  return {cx - kViewSize.width / 2.0, cy - kViewSize.height / 2.0};
-}
-
 cv::Point2d ArmWorld::hand_in_view() {
   sync();
   const cv::Point2d tip = arm_points(arm_joints_->q).tip;
-  return tip - view_origin(head_joints_->q);
+  return tip - cv::Point2d(view_origin(head_joints_->q));
 }
 
 cv::Point2d ArmWorld::ball_in_view() {
   sync();
-  return ball_ - view_origin(head_joints_->q);
+  return ball_ - cv::Point2d(view_origin(head_joints_->q));
 }
 
 cv::Mat ArmWorld::render_at(const Eigen::VectorXd& head_q, const Eigen::VectorXd& arm_q, cv::Mat* body) {
@@ -239,9 +246,8 @@ cv::Mat ArmWorld::render_at(const Eigen::VectorXd& head_q, const Eigen::VectorXd
 
 cv::Mat ArmWorld::render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& arm_q, cv::Mat& body, cv::Mat& other,
                          bool add_noise) {
-  const cv::Point2d origin = view_origin(head_q);
-  const int x0 = std::clamp(static_cast<int>(std::lround(origin.x)), 0, kWallSize.width - kViewSize.width);
-  const int y0 = std::clamp(static_cast<int>(std::lround(origin.y)), 0, kWallSize.height - kViewSize.height);
+  const cv::Point origin = view_origin(head_q);
+  const int x0 = origin.x, y0 = origin.y;
   const cv::Point2d shift(x0, y0);
 
   cv::Mat image;
@@ -273,7 +279,9 @@ cv::Mat ArmWorld::render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& a
   // The person's forearm (reaching from the lower right to the ball), then the ball; both in
   // front of the arm.
   if (params_.distractor != Distractor::none) {
-    const cv::Point2d elbow_of_person = ball_ + cv::Point2d(110.0, 90.0);
+    // The person's forearm reaches in from their side: lower left of the ball when it is
+    // left of the wall's centre, lower right otherwise.
+    const cv::Point2d elbow_of_person = ball_ + cv::Point2d(ball_.x < 400.0 ? -110.0 : 110.0, 90.0);
     const cv::Point pa = to_px(elbow_of_person - shift), pb = to_px(ball_ - shift);
     cv::line(image, pa, pb, kPersonColour * gain, 22, cv::LINE_8);
     cv::line(other, pa, pb, cv::Scalar(255), 22, cv::LINE_8);

@@ -43,7 +43,11 @@ struct LogPolarBlob {
 /// Rows stop at the frame border (a ray leaving the frame never re-enters it). The channel
 /// with the least total error wins; because the channels have different ranges, the error
 /// compared is the unexplained fraction Σ_θ E / Σ_θ Σ (v − mean)² (a channel whose variance
-/// is below 0.25 grey level² is structureless: error 1). Its border ξ_s(θ), at the middle
+/// is below 0.25 grey level² is structureless: error 1). A colour channel (R, G, B, Y) takes
+/// part only when its mean over the inner bins exceeds its mean over the outer bins — "if the
+/// object has a particular color … it is segmented by this color channel. Otherwise, the
+/// intensity channel is applied" (§III-A); a neutral object beside a coloured patch of the
+/// background is cut on I, not along the patch (error 1 otherwise). Its border ξ_s(θ), at the middle
 /// between the last inner and the first outer bin, is smoothed by a circular moving average
 /// over 2 · smoothing + 1 rows; the blob is the star-shaped polygon of the smoothed border.
 ///
@@ -104,6 +108,7 @@ class LogPolarSegmenter {
 
   void sample(const cv::Mat& frame);
   void split_channels();
+  [[nodiscard]] bool inner_carries_colour(const float* v, int channel) const;
   void rasterise(const cv::Mat& frame);
 
   Params params_;

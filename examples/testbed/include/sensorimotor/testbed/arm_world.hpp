@@ -99,7 +99,6 @@ class ArmWorld {
   cv::Mat render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& arm_q, cv::Mat& body, cv::Mat& other,
                  bool add_noise);
   void step_ball(double dt);
-  [[nodiscard]] cv::Point2d view_origin(const Eigen::VectorXd& head_q) const;
 
   robot::Clock* clock_;
   Params params_;
@@ -123,5 +122,10 @@ struct ArmPoints {
   cv::Point2d shoulder, elbow, wrist, tip;
 };
 [[nodiscard]] ArmPoints arm_points(const Eigen::VectorXd& arm_q);
+
+/// Top-left corner of the camera view in wall pixels for head posture (pan, tilt), rad:
+/// (400 + 400 pan − 160, 300 − 400 tilt − 120), rounded and kept inside the wall. A wall
+/// point w is seen at view pixel w − view_origin(head_q).
+[[nodiscard]] cv::Point view_origin(const Eigen::VectorXd& head_q);
 
 }  // namespace sensorimotor::testbed

@@ -1,0 +1,100 @@
+// body: one BodyDefinition::observe() per frame at 320×240 (saliency, per-region
+// correlation, and the log-polar cut and memory record when a sample stores) on a recorded
+// second of the testbed arm moving, against the OpenCV path a user would write for the same
+// per-frame vision (cvtColor + absdiff + moments, then warpPolar around the centre of mass).
+#include "bench_common.hpp"
+
+#include <sensorimotor/body.hpp>
+#include <sensorimotor/testbed.hpp>
+
+#include <opencv2/imgproc.hpp>
+
+#include <vector>
+
+namespace sensorimotor::bench {
+namespace {
+
+struct Recording {
+  std::vector<cv::Mat> frames, truth;
+  std::vector<Eigen::VectorXd> head, arm;
+};
+
+// 4 s at 30 Hz of the shoulder moving back and forth in view, head still.
+Recording record() {
+  testbed::DeterministicClock clock;
+  testbed::ArmWorld world(clock, testbed::ArmWorld::Params{});
+  Recording r;
+  for (int i = 1; i <= 120; ++i) {
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(3);
+    dq[0] = (i / 15) % 2 == 0 ? 0.9 : -0.9;
+    world.arm().command_velocities(dq);
+    clock.sleep_until(i / 30.0);
+    r.frames.push_back(world.camera().grab()->image.clone());
+    r.truth.push_back(world.body_mask().clone());
+    r.head.push_back(world.head().positions());
+    r.arm.push_back(world.arm().positions());
+  }
+  return r;
+}
+
+BodyDefinition::Params params() {
+  BodyDefinition::Params p;
+  p.memory.head_joints = testbed::ArmWorld::kHeadJoints;
+  p.memory.arm_joints = testbed::ArmWorld::kArmJoints;
+  return p;
+}
+
+const bool registered = [] {
+  add("BM_BodyDefinitionStep/320x240", [](benchmark::State& state) {
+    const Recording r = record();
+    // Output check: one pass stores records, and every one is mostly arm in the ground truth.
+    {
+      BodyDefinition body(params());
+      int stored = 0, on_arm = 0;
+      for (std::size_t k = 0; k < r.frames.size(); ++k) {
+        const BodyObservation& o = body.observe(r.frames[k], (k + 1) / 30.0, r.head[k], r.arm[k]);
+        if (!o.stored) continue;
+        ++stored;
+        on_arm += 2 * cv::countNonZero(o.blob_mask & r.truth[k]) >= cv::countNonZero(o.blob_mask);
+      }
+      if (!check(state, stored > 0 && on_arm == stored, "BodyDefinition stored no record, or one off the arm")) return;
+    }
+    BodyDefinition body(params());
+    std::size_t k = 0;
+    for (auto _ : state) {
+      const std::size_t i = k % r.frames.size();
+      const BodyObservation& o = body.observe(r.frames[i], (k + 1) / 30.0, r.head[i], r.arm[i]);
+      benchmark::DoNotOptimize(&o);
+      ++k;
+    }
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(r.frames[0].total() * 3));
+  });
+  add("BM_BodyDefinitionStep_Peer/320x240", [](benchmark::State& state) {
+    const Recording r = record();
+    cv::Mat gray[2], diff, polar;
+    cv::cvtColor(r.frames[0], gray[0], cv::COLOR_BGR2GRAY);
+    cv::cvtColor(r.frames[1], gray[1], cv::COLOR_BGR2GRAY);
+    cv::absdiff(gray[1], gray[0], diff);
+    if (!check(state, cv::moments(diff, false).m00 > 0, "peer: no motion between the first frames")) return;
+    std::size_t k = 2;
+    int current = 0;
+    for (auto _ : state) {
+      const cv::Mat& frame = r.frames[k % r.frames.size()];
+      cv::cvtColor(frame, gray[current], cv::COLOR_BGR2GRAY);
+      cv::absdiff(gray[current], gray[1 - current], diff);
+      const cv::Moments m = cv::moments(diff, false);
+      const cv::Point2f centre = m.m00 > 0 ? cv::Point2f(static_cast<float>(m.m10 / m.m00), static_cast<float>(m.m01 / m.m00))
+                                           : cv::Point2f(160.f, 120.f);
+      cv::warpPolar(frame, polar, cv::Size(64, 128), centre, 64.0, cv::WARP_POLAR_LOG | cv::INTER_LINEAR);
+      benchmark::DoNotOptimize(polar.data);
+      current = 1 - current;
+      ++k;
+    }
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(r.frames[0].total() * 3));
+  });
+  add("BM_BodyDefinitionStep_Floor/320x240", [](benchmark::State& state) { memcpy_floor(state, 320 * 240 * 3); });
+  return true;
+}();
+
+}  // namespace
+}  // namespace sensorimotor::bench

@@ -1,0 +1,199 @@
+#include <sensorimotor/body/body_definition.hpp>
+#include <sensorimotor/core/validate.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace sensorimotor {
+
+MotionSaliency::Params BodyDefinition::Params::default_saliency() {
+  MotionSaliency::Params p;
+  p.region_hold_frames = 60;
+  p.region_gate = 60.0;
+  return p;
+}
+
+void BodyDefinition::Params::validate() const {
+  constexpr const char* f = "BodyDefinition::Params::validate";
+  saliency.validate();
+  logpolar.validate();
+  memory.validate();
+  check::at_least(static_cast<long long>(window), 2, f, "window");
+  check::positive(sampling_interval, f, "sampling_interval");
+  check::in_range(threshold, -1.0, 1.0, f, "threshold");
+  check::non_negative(head_still_speed, f, "head_still_speed");
+  check::non_negative(min_arm_speed, f, "min_arm_speed");
+  check::non_negative(min_record_interval, f, "min_record_interval");
+  check::non_negative(rest_arm_speed, f, "rest_arm_speed");
+  check::non_negative(rest_image_speed, f, "rest_image_speed");
+  check::at_least(min_blob_pixels, 1, f, "min_blob_pixels");
+  check::in_range(max_blob_error, 0.0, 1.0, f, "max_blob_error");
+  if (use_regions && saliency.max_regions < 1) {
+    check::fail(f, "saliency.max_regions", "must be >= 1 when use_regions is set", std::to_string(saliency.max_regions));
+  }
+}
+
+BodyDefinition::BodyDefinition(const Params& params)
+    : params_((params.validate(), params)), saliency_(params.saliency), segmenter_(params.logpolar), memory_(params.memory) {
+  candidates_.reserve(static_cast<std::size_t>(std::max(1, params_.saliency.max_regions)));
+}
+
+void BodyDefinition::reset() {
+  saliency_.reset();
+  candidates_.clear();
+  last_sample_.reset();
+  last_ = BodyObservation{};
+}
+
+const BodyObservation& BodyDefinition::observe(const cv::Mat& frame, double stamp, const Eigen::VectorXd& q_h,
+                                               const Eigen::VectorXd& q_a) {
+  constexpr const char* f = "BodyDefinition::observe";
+  check::vector_size(q_h, params_.memory.head_joints, f, "q_h");
+  check::vector_size(q_a, params_.memory.arm_joints, f, "q_a");
+  check::finite(q_h, f, "q_h");
+  check::finite(q_a, f, "q_a");
+  const SaliencyResult& s = saliency_.update(frame, stamp);  // checks frame and stamp
+  last_.sampled = false;
+  last_.stored = false;
+  last_.blob_mask.release();
+
+  // Candidates follow the saliency's tracks; each accumulates its speed over the interval.
+  if (params_.use_regions) {
+    candidates_.erase(std::remove_if(candidates_.begin(), candidates_.end(),
+                                     [&](const Candidate& c) {
+                                       return std::none_of(s.regions.begin(), s.regions.end(),
+                                                           [&](const MotionRegion& r) { return r.id == c.id; });
+                                     }),
+                      candidates_.end());
+    for (const MotionRegion& r : s.regions) {
+      auto c = std::find_if(candidates_.begin(), candidates_.end(), [&](const Candidate& k) { return k.id == r.id; });
+      if (c == candidates_.end()) c = candidates_.insert(candidates_.end(), Candidate(r.id, params_.window));
+      c->speed_sum += r.fresh ? r.speed : 0.0;  // eq. (3) per region; 0 while it is held
+      c->frames += 1;
+    }
+  } else {
+    if (candidates_.empty()) candidates_.emplace_back(0, params_.window);
+    candidates_.front().speed_sum += s.fresh ? s.velocity : 0.0;  // eq. (3); 0 while X_s is held
+    candidates_.front().frames += 1;
+  }
+
+  if (!last_sample_) {  // the first frame opens the first interval
+    last_sample_ = stamp;
+    q_h_sample_ = q_h;
+    q_a_sample_ = q_a;
+    for (Candidate& c : candidates_) c.speed_sum = 0.0, c.frames = 0;
+  } else if (stamp - *last_sample_ >= params_.sampling_interval * (1.0 - 1e-6)) {
+    sample(frame, stamp, q_h, q_a);
+  }
+  return last_;
+}
+
+bool BodyDefinition::moved_at_rest(const Candidate& c) const {
+  for (std::size_t i = 0; i < c.speeds.size(); ++i) {
+    if (c.arm_speeds[i] <= params_.rest_arm_speed && c.speeds[i] > params_.rest_image_speed) return true;
+  }
+  return false;
+}
+
+void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::VectorXd& q_h, const Eigen::VectorXd& q_a) {
+  const double dt = stamp - *last_sample_;
+  const double v_a = (q_a - q_a_sample_).norm() / dt;  // eq. (8)
+  const double v_h = (q_h - q_h_sample_).norm() / dt;
+  last_sample_ = stamp;
+  q_h_sample_ = q_h;
+  q_a_sample_ = q_a;
+  last_.sampled = true;
+  last_.arm_speed = v_a;
+  last_.head_moving = v_h > params_.head_still_speed;
+  last_.correlation.reset();
+  last_.region_id.reset();
+
+  if (last_.head_moving) {  // 000 §IV-B: the visual motion is not the arm's while the head turns
+    for (Candidate& c : candidates_) {
+      c.pearson.reset();
+      c.speeds.clear();
+      c.arm_speeds.clear();
+      c.speed_sum = 0.0;
+      c.frames = 0;
+    }
+    return;
+  }
+
+  const SaliencyResult& now = saliency_.result();
+  for (Candidate& c : candidates_) {
+    double v_s = c.frames > 0 ? c.speed_sum / c.frames : 0.0;
+    if (params_.use_regions) {
+      const auto r = std::find_if(now.regions.begin(), now.regions.end(), [&](const MotionRegion& m) { return m.id == c.id; });
+      const bool fresh = r != now.regions.end() && r->fresh;
+      if (fresh && c.fresh_at_sample) v_s = cv::norm(r->position - c.position_at_sample) / dt;
+      c.fresh_at_sample = fresh;
+      if (fresh) c.position_at_sample = r->position;
+    }
+    c.pearson.push(v_s, v_a);  // eq. (12)–(14)
+    c.speeds.push_back(v_s);
+    c.arm_speeds.push_back(v_a);
+    if (c.speeds.size() > params_.window) {
+      c.speeds.erase(c.speeds.begin());
+      c.arm_speeds.erase(c.arm_speeds.begin());
+    }
+    c.speed_sum = 0.0;
+    c.frames = 0;
+  }
+
+  // The best correlated candidate whose point is current.
+  const SaliencyResult& s = saliency_.result();
+  const Candidate* best = nullptr;
+  double best_c = -2.0, best_speed = 0.0;
+  cv::Point2d best_point;
+  for (const Candidate& c : candidates_) {
+    const std::optional<double> value = c.pearson.value();
+    if (!value || *value <= best_c) continue;
+    if (params_.use_regions) {
+      const auto r = std::find_if(s.regions.begin(), s.regions.end(), [&](const MotionRegion& m) { return m.id == c.id; });
+      if (r == s.regions.end() || !r->fresh) continue;
+      best_point = r->position;
+      best_speed = r->speed;
+    } else {
+      if (!s.valid) continue;
+      best_point = s.position;
+      best_speed = s.velocity;
+    }
+    best = &c;
+    best_c = *value;
+  }
+  if (best == nullptr) return;
+  last_.correlation = best_c;
+  if (params_.use_regions) last_.region_id = best->id;
+  last_.point = best_point;
+
+  if (best_c < params_.threshold || v_a < params_.min_arm_speed || moved_at_rest(*best)) return;
+  if (last_record_ && stamp - *last_record_ < params_.min_record_interval) return;
+  if (!(best_point.x >= 0.0 && best_point.y >= 0.0 && best_point.x < frame.cols && best_point.y < frame.rows)) return;
+  store(frame, stamp, q_h, q_a, best_point, best_speed, v_a, best_c);
+}
+
+void BodyDefinition::store(const cv::Mat& frame, double stamp, const Eigen::VectorXd& q_h, const Eigen::VectorXd& q_a,
+                           cv::Point2d point, double speed, double arm_speed, double correlation) {
+  const LogPolarBlob& blob = segmenter_.segment(frame, point);  // eq. (4)–(7)
+  if (blob.area < params_.min_blob_pixels || blob.error > params_.max_blob_error) return;
+  VisuomotorRecord record;
+  record.salient_point = point;
+  record.salient_speed = speed;
+  record.body_image = blob.image;
+  record.body_mask = blob.mask(blob.bbox);
+  record.crop_offset = blob.bbox.tl() - cv::Point(cvRound(point.x), cvRound(point.y));
+  record.head_posture = q_h;
+  record.arm_posture = q_a;
+  record.arm_speed = arm_speed;
+  record.time_s = stamp;
+  record.correlation = correlation;
+  memory_.add(record);
+  last_record_ = stamp;
+  last_.stored = true;
+  last_.blob_mask = blob.mask;
+  last_.blob_channel = blob.channel;
+  last_.blob_error = blob.error;
+}
+
+}  // namespace sensorimotor
