@@ -1,7 +1,8 @@
 cmake_minimum_required(VERSION 3.24)
 project(consumer_subdirectory LANGUAGES CXX)
 
-add_subdirectory("${SENSORIMOTOR_SOURCE_DIR}" sensorimotor)
+# EXCLUDE_FROM_ALL: only the modules the consumer links are built.
+add_subdirectory("${SENSORIMOTOR_SOURCE_DIR}" sensorimotor EXCLUDE_FROM_ALL)
 # As a subproject, only the library is configured.
 foreach(option TESTS BENCHMARKS EXAMPLES DOCS INSTALL)
   if(SENSORIMOTOR_BUILD_${option} OR SENSORIMOTOR_${option})
@@ -12,5 +13,9 @@ if(TARGET sensorimotor_core_tests OR TARGET sensorimotor_bench OR TARGET sensori
   message(FATAL_ERROR "a subproject must not get the tests, benchmarks or testbed")
 endif()
 
+if(NOT TARGET sensorimotor::sensorimotor OR NOT TARGET sensorimotor::body)
+  message(FATAL_ERROR "the umbrella and module targets must exist")
+endif()
+
 add_executable(consumer_subdirectory ../find_package/main.cpp)
-target_link_libraries(consumer_subdirectory PRIVATE sensorimotor::sensorimotor)
+target_link_libraries(consumer_subdirectory PRIVATE sensorimotor::core sensorimotor::robot)
