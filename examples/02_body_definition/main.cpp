@@ -45,6 +45,7 @@ struct Condition {
   tb::ArmWorld::Hand hand = tb::ArmWorld::Hand::bare;
   double attraction = 0.0;
   double max_duration = 400.0;  // s of robot time before a trial gives up
+  double arm_home_shoulder = 0.0;  // normalised shoulder of the home posture
 };
 
 struct Trial {
@@ -73,7 +74,8 @@ std::unique_ptr<sm::MotorPattern> make_pattern(const Condition& c, const tb::Arm
                                                sm::robot::JointGroup& head, sm::robot::JointGroup& arm, std::uint64_t seed) {
   (void)world_limits_source;
   const Eigen::VectorXd head_home = Eigen::VectorXd::Zero(tb::ArmWorld::kHeadJoints);
-  const Eigen::VectorXd arm_home = Eigen::VectorXd::Zero(tb::ArmWorld::kArmJoints);
+  Eigen::VectorXd arm_home = Eigen::VectorXd::Zero(tb::ArmWorld::kArmJoints);
+  arm_home[0] = c.arm_home_shoulder;
   std::vector<bool> active(tb::ArmWorld::kArmJoints, c.active_joint < 0);
   if (c.active_joint >= 0) active[static_cast<std::size_t>(c.active_joint)] = true;
   if (c.motion != Motion::babbling) {
@@ -138,7 +140,7 @@ Trial run_trial(const Condition& c, std::uint64_t seed, sm::BodyDefinition* keep
 }
 
 struct Summary {
-  double mean = 0.0, sd = 0.0, body_rate = 0.0;
+  double mean = 0.0, sd = 0.0, median = 0.0, body_rate = 0.0;
   int unfilled = 0;
 };
 
@@ -155,6 +157,11 @@ Summary summarise(const std::vector<Trial>& trials) {
   for (const Trial& t : trials) s.sd += (t.fill_time - s.mean) * (t.fill_time - s.mean);
   s.sd = trials.size() > 1 ? std::sqrt(s.sd / static_cast<double>(trials.size() - 1)) : 0.0;
   s.body_rate = records > 0 ? static_cast<double>(body) / static_cast<double>(records) : 0.0;
+  std::vector<double> times;
+  for (const Trial& t : trials) times.push_back(t.fill_time);
+  std::sort(times.begin(), times.end());
+  const std::size_t n = times.size();
+  s.median = n % 2 == 1 ? times[n / 2] : 0.5 * (times[n / 2 - 1] + times[n / 2]);
   return s;
 }
 
@@ -290,6 +297,9 @@ int main(int argc, char** argv) {
   for (const int rate : {0, 25, 50, 75, 100}) {
     Condition c{"exp3a_attraction_" + std::to_string(rate), 100, Motion::babbling, -1, true};
     c.attraction = rate / 100.0;
+    // Fig. 19 (d): the home posture puts the arm at the edge of the view, so that global
+    // babbling often loses it; body attraction brings it back (see docs/body.md).
+    c.arm_home_shoulder = 0.5;
     conditions.push_back(c);
   }
 
@@ -300,6 +310,7 @@ int main(int argc, char** argv) {
     const Summary sum = summarise(runs);
     std::printf("result experiment=%s trials=%d capacity=%zu fill_time_mean_s=%.1f fill_time_sd_s=%.1f body_rate=%.3f",
                 c.name.c_str(), trials, c.capacity, sum.mean, sum.sd, sum.body_rate);
+    std::printf(" fill_time_median_s=%.1f", sum.median);
     if (sum.unfilled > 0) std::printf(" unfilled_trials=%d", sum.unfilled);
     std::printf("\n");
     std::fflush(stdout);

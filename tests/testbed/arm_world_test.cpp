@@ -126,9 +126,9 @@ TEST(ArmWorld, MirroringBallReflectsTheHand) {
     clock.advance(0.2);
     const cv::Point2d hand = world.hand_in_view();
     const cv::Point2d ball = world.ball_in_view();
-    // Reflection about wall x = 500, i.e. view x = 500 - origin_x; the head is at pan 0 so
-    // origin_x = 400 - 160 = 240.
-    EXPECT_NEAR(ball.x, 2.0 * (500.0 - 240.0) - hand.x, 1e-9);
+    // Reflection about wall x = 620, i.e. view x = 620 - origin_x; the head is at pan 0 so
+    // origin_x = 520 - 160 = 360.
+    EXPECT_NEAR(ball.x, 2.0 * (620.0 - 360.0) - hand.x, 1e-9);
     EXPECT_NEAR(ball.y, hand.y, 1e-9);
   }
 }
@@ -148,9 +148,9 @@ TEST(ArmWorld, RandomBallMovesAtArmLikeSpeedsAndOccludesTheArm) {
     last = ball;
     (void)world.camera().grab();
     in_view += cv::countNonZero(world.distractor_mask()) > 200;
-    // The ball passes in front of the forearm or the hand (pan 0: view origin (240, 180)).
+    // The ball passes in front of the forearm or the hand (pan 0: view origin (360, 240)).
     const tb::ArmPoints arm = tb::arm_points(world.arm().positions());
-    const cv::Point2d origin(240.0, 180.0);
+    const cv::Point2d origin(360.0, 240.0);
     occluding += distance_to_segment(ball, arm.elbow - origin, arm.wrist - origin) < 20.0 ||
                  distance_to_segment(ball, arm.wrist - origin, arm.tip - origin) < 20.0;
   }

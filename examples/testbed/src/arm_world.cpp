@@ -12,11 +12,12 @@ namespace sensorimotor::testbed {
 namespace {
 
 constexpr double kPixelsPerRad = 400.0;
-const cv::Point2d kShoulder(330.0, 560.0);
+const cv::Point2d kShoulder(450.0, 620.0);
+const cv::Point2d kViewCentre(520.0, 360.0);  // wall point at the view centre for pan = tilt = 0
 constexpr double kUpperArm = 170.0, kForearm = 140.0, kHandLength = 45.0, kStickLength = 90.0;
 constexpr int kUpperArmWidth = 36, kForearmWidth = 32, kHandWidth = 34, kStickWidth = 10;
 constexpr double kBallRadius = 16.0;
-constexpr double kMirrorLine = 500.0;  // x of the vertical line the mirroring person reflects the hand about
+constexpr double kMirrorLine = 620.0;  // x of the vertical line the mirroring person reflects the hand about
 constexpr int kNoiseBank = 6;
 
 const cv::Scalar kUpperArmColour(205, 205, 200);  // BGR: light grey cover
@@ -49,8 +50,8 @@ ArmPoints arm_points(const Eigen::VectorXd& arm_q) {
 cv::Point view_origin(const Eigen::VectorXd& head_q) {
   check::vector_size(head_q, ArmWorld::kHeadJoints, "view_origin", "head_q");
   check::finite(head_q, "view_origin", "head_q");
-  const double cx = 400.0 + kPixelsPerRad * head_q[0];
-  const double cy = 300.0 - kPixelsPerRad * head_q[1];
+  const double cx = kViewCentre.x + kPixelsPerRad * head_q[0];
+  const double cy = kViewCentre.y - kPixelsPerRad * head_q[1];
   const cv::Size view = ArmWorld::kViewSize, wall = ArmWorld::kWallSize;
   return {std::clamp(static_cast<int>(std::lround(cx - view.width / 2.0)), 0, wall.width - view.width),
           std::clamp(static_cast<int>(std::lround(cy - view.height / 2.0)), 0, wall.height - view.height)};
@@ -145,8 +146,8 @@ ArmWorld::ArmWorld(robot::Clock& clock, const Params& params)
   params_.validate();
   wall_ = textured_background(kWallSize, params_.seed * 7919 + 17);
   Eigen::VectorXd head_lo(kHeadJoints), head_hi(kHeadJoints), arm_lo(kArmJoints), arm_hi(kArmJoints);
-  head_lo << -0.6, -0.45;
-  head_hi << 0.6, 0.45;
+  head_lo << -0.9, -0.6;
+  head_hi << 0.9, 0.6;
   arm_lo << -1.0, -0.2, -1.2;
   arm_hi << 1.0, 2.0, 1.2;
   head_joints_ = std::make_unique<Joints>(head_lo, head_hi);
@@ -168,7 +169,7 @@ ArmWorld::ArmWorld(robot::Clock& clock, const Params& params)
     noise_up_.push_back(up);
     noise_down_.push_back(down);
   }
-  ball_ = cv::Point2d(560.0, 330.0);
+  ball_ = cv::Point2d(400.0, 400.0);
   ball_target_ = ball_;
 }
 
@@ -209,7 +210,7 @@ void ArmWorld::step_ball(double dt) {
     // The person, standing to the left of the arm, picks a new point on their side of the
     // view, or (one time in four) across the arm's workspace, a speed like the arm's, and
     // sometimes pauses.
-    std::uniform_real_distribution<double> own_x(150.0, 340.0), across_x(340.0, 560.0), uy(180.0, 430.0),
+    std::uniform_real_distribution<double> own_x(270.0, 460.0), across_x(460.0, 680.0), uy(240.0, 490.0),
         speed(80.0, 220.0), u01(0.0, 1.0);
     const bool across = u01(rng_) < 0.25;
     ball_target_ = cv::Point2d(across ? across_x(rng_) : own_x(rng_), uy(rng_));
@@ -281,7 +282,7 @@ cv::Mat ArmWorld::render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& a
   if (params_.distractor != Distractor::none) {
     // The person's forearm reaches in from their side: lower left of the ball when it is
     // left of the wall's centre, lower right otherwise.
-    const cv::Point2d elbow_of_person = ball_ + cv::Point2d(ball_.x < 400.0 ? -110.0 : 110.0, 90.0);
+    const cv::Point2d elbow_of_person = ball_ + cv::Point2d(ball_.x < kViewCentre.x ? -110.0 : 110.0, 90.0);
     const cv::Point pa = to_px(elbow_of_person - shift), pb = to_px(ball_ - shift);
     cv::line(image, pa, pb, kPersonColour * gain, 22, cv::LINE_8);
     cv::line(other, pa, pb, cv::Scalar(255), 22, cv::LINE_8);

@@ -21,10 +21,10 @@ namespace sensorimotor::testbed {
 /// camera, a planar 3-joint arm (shoulder, elbow, wrist) drawn as coloured links over a
 /// textured wall, an optional person moving a green ball, camera noise and flicker.
 ///
-/// Geometry (all in px of an 800×600 "wall" image W, x right, y down):
-/// - The camera sees the window of W centred at c = (400 + k·pan, 300 − k·tilt), k = 400 px/rad,
-///   pan ∈ [−0.6, 0.6] rad, tilt ∈ [−0.45, 0.45] rad (a pan/tilt head looking at a far plane).
-/// - The shoulder is fixed at S = (330, 560). Link directions are absolute angles from "up"
+/// Geometry (all in px of an 1040×720 "wall" image W, x right, y down):
+/// - The camera sees the window of W centred at c = (520 + k·pan, 360 − k·tilt), k = 400 px/rad,
+///   pan ∈ [−0.9, 0.9] rad, tilt ∈ [−0.6, 0.6] rad (a pan/tilt head looking at a far plane).
+/// - The shoulder is fixed at S = (450, 620). Link directions are absolute angles from "up"
 ///   (−y), clockwise positive: φ1 = q0, φ2 = q0 + q1, φ3 = q0 + q1 + q2, with link lengths
 ///   170 (upper arm), 140 (forearm), 45 (hand) px; p_elbow = S + 170 (sin φ1, −cos φ1), etc.
 ///   Limits q0 ∈ [−1, 1], q1 ∈ [−0.2, 2], q2 ∈ [−1.2, 1.2] rad.
@@ -33,7 +33,7 @@ namespace sensorimotor::testbed {
 /// - The distractor (a green ball of radius 16 px held by a person's forearm, 22 px wide,
 ///   reaching from 140 px to the lower right of the ball) either wanders between random points of the arm's workspace
 ///   at 80–220 px/s with pauses, or mirrors the hand: ball = hand reflected about the vertical
-///   line x = 500, so it moves exactly as fast as the hand. It is drawn in front of the
+///   line x = 620, so it moves exactly as fast as the hand. It is drawn in front of the
 ///   arm (it passes between the camera and the arm).
 /// Every grab() renders the scene at clock.now() and keeps the ground-truth body mask of that
 /// frame (arm, glove, held stick; minus what the person occludes).
@@ -55,7 +55,7 @@ class ArmWorld {
   static constexpr int kHeadJoints = 2;
   static constexpr int kArmJoints = 3;
   static inline const cv::Size kViewSize{320, 240};
-  static inline const cv::Size kWallSize{800, 600};
+  static inline const cv::Size kWallSize{1040, 720};
 
   /// \param clock time source; must outlive the world. Joints start at the middle of their range.
   ArmWorld(robot::Clock& clock, const Params& params);
@@ -124,7 +124,7 @@ struct ArmPoints {
 [[nodiscard]] ArmPoints arm_points(const Eigen::VectorXd& arm_q);
 
 /// Top-left corner of the camera view in wall pixels for head posture (pan, tilt), rad:
-/// (400 + 400 pan − 160, 300 − 400 tilt − 120), rounded and kept inside the wall. A wall
+/// (520 + 400 pan − 160, 360 − 400 tilt − 120), rounded and kept inside the wall. A wall
 /// point w is seen at view pixel w − view_origin(head_q).
 [[nodiscard]] cv::Point view_origin(const Eigen::VectorXd& head_q);
 
