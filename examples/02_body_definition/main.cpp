@@ -208,7 +208,7 @@ cv::Point2d from_skeleton(const SkeletonPoint& s, const Eigen::VectorXd& head_q,
 }
 
 struct AnticipationResult {
-  double median_error = 0.0;
+  std::vector<double> errors;  // px, one per command
   std::vector<cv::Mat> pairs;  // anticipated above actual, for Fig. 18
 };
 
@@ -242,7 +242,8 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
       return sm::normalize(*arm, al, ah).cwiseMax(-1.0).cwiseMin(1.0);
     });
     const Eigen::VectorXd q_h = sm::denormalize(target.head, hl, hh), q_a = sm::denormalize(target.arm, al, ah);
-    const auto anticipated = memory.anticipate(q_h, q_a, tb::ArmWorld::kViewSize);
+    // X_s^p of eq. (18)–(20), moved by the memory's own visuomotor slope (docs/body.md).
+    const auto anticipated = memory.anticipate_linear(q_h, q_a, tb::ArmWorld::kViewSize);
     if (!anticipated) continue;
     // Execute the command, then look (5 s later, as Fig. 18).
     world.head().command_positions(q_h);
@@ -263,8 +264,7 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
       out.pairs.push_back(pair);
     }
   }
-  std::sort(errors.begin(), errors.end());
-  out.median_error = errors.empty() ? 0.0 : errors[errors.size() / 2];
+  out.errors = errors;
   return out;
 }
 
@@ -317,8 +317,18 @@ int main(int argc, char** argv) {
     first_trial[c.name] = runs.front();
   }
 
-  const AnticipationResult anticipation = exp3b(1, 40);
-  std::printf("result experiment=exp3b_anticipation median_error_px=%.1f\n", anticipation.median_error);
+  // Exp. 3(b): a memory of 100 records per seed, 40 commands each.
+  AnticipationResult anticipation;
+  std::vector<double> errors;
+  for (int s = 1; s <= trials; ++s) {
+    AnticipationResult one = exp3b(static_cast<std::uint64_t>(s), 40);
+    errors.insert(errors.end(), one.errors.begin(), one.errors.end());
+    if (s == 1) anticipation = std::move(one);
+  }
+  std::sort(errors.begin(), errors.end());
+  const double median_error = errors.empty() ? 0.0 : 0.5 * (errors[(errors.size() - 1) / 2] + errors[errors.size() / 2]);
+  std::printf("result experiment=exp3b_anticipation median_error_px=%.1f trials=%d commands=%zu\n", median_error, trials,
+              errors.size());
 
   // Figures.
   auto growth_plot = [&](const std::string& file, const std::string& title, const std::vector<std::string>& names) {

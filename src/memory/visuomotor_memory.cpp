@@ -2,6 +2,7 @@
 
 #include <sensorimotor/core/validate.hpp>
 
+#include <Eigen/QR>
 #include <opencv2/core/persistence.hpp>
 
 #include <algorithm>
@@ -288,14 +289,19 @@ bool VisuomotorMemory::anticipate(const Eigen::VectorXd& q_h_command, const Eige
   }
   const std::optional<std::size_t> k = nearest_posture(q_h_command, q_a_command);  // eq. (19)-(20)
   if (!k) return false;
-  const VisuomotorRecord& r = slots_[physical(*k)];
   out.record_index = *k;
-  out.predicted_point = r.salient_point;  // eq. (18)
+  paste(slots_[physical(*k)], slots_[physical(*k)].salient_point, frame_size, out);  // eq. (18)
+  return true;
+}
+
+// I_b^p: the record's crop pasted with X_s at `at` on a black frame, clipped to it.
+void VisuomotorMemory::paste(const VisuomotorRecord& r, cv::Point2d at, cv::Size frame_size, Anticipation& out) const {
+  out.predicted_point = at;
   out.image.create(frame_size, CV_8UC3);
   out.mask.create(frame_size, CV_8UC1);
   out.image.setTo(cv::Scalar::all(0));
   out.mask.setTo(cv::Scalar::all(0));
-  const cv::Point top_left(cvRound(r.salient_point.x) + r.crop_offset.x, cvRound(r.salient_point.y) + r.crop_offset.y);
+  const cv::Point top_left(cvRound(at.x) + r.crop_offset.x, cvRound(at.y) + r.crop_offset.y);
   const cv::Rect placed(top_left, r.body_image.size());
   const cv::Rect visible = placed & cv::Rect(cv::Point(0, 0), frame_size);
   if (visible.area() > 0) {
@@ -303,7 +309,33 @@ bool VisuomotorMemory::anticipate(const Eigen::VectorXd& q_h_command, const Eige
     r.body_image(source).copyTo(out.image(visible), r.body_mask(source));
     r.body_mask(source).copyTo(out.mask(visible));
   }
-  return true;
+}
+
+std::optional<Anticipation> VisuomotorMemory::anticipate_linear(const Eigen::VectorXd& q_h_command,
+                                                                const Eigen::VectorXd& q_a_command,
+                                                                cv::Size frame_size) const {
+  std::optional<Anticipation> out = anticipate(q_h_command, q_a_command, frame_size);  // checks the input
+  const Eigen::Index nh = params_.head_joints, na = params_.arm_joints, n = nh + na;
+  if (!out || static_cast<Eigen::Index>(size_) < n + 2) return out;
+  // X_s ≈ c + Ĵ q over every record, least squares (minimum norm when rank deficient).
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(size_), n + 1);
+  Eigen::MatrixXd Y(static_cast<Eigen::Index>(size_), 2);
+  for (std::size_t i = 0; i < size_; ++i) {
+    const VisuomotorRecord& r = slots_[physical(i)];
+    const Eigen::Index row = static_cast<Eigen::Index>(i);
+    A(row, 0) = 1.0;
+    A.block(row, 1, 1, nh) = r.head_posture.transpose();
+    A.block(row, 1 + nh, 1, na) = r.arm_posture.transpose();
+    Y(row, 0) = r.salient_point.x;
+    Y(row, 1) = r.salient_point.y;
+  }
+  const Eigen::MatrixXd beta = A.completeOrthogonalDecomposition().solve(Y);  // (n + 1) × 2
+  const VisuomotorRecord& k = slots_[physical(out->record_index)];
+  Eigen::VectorXd dq(n);
+  dq << q_h_command - k.head_posture, q_a_command - k.arm_posture;
+  const Eigen::Vector2d shift = beta.bottomRows(n).transpose() * dq;
+  paste(k, k.salient_point + cv::Point2d(shift.x(), shift.y()), frame_size, *out);
+  return out;
 }
 
 std::optional<Anticipation> VisuomotorMemory::anticipate(const Eigen::VectorXd& q_h_command,

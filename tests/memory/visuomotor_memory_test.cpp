@@ -3,6 +3,7 @@
 #include <sensorimotor_test.hpp>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/core.hpp>
 
 #include <cstdio>
@@ -478,4 +479,53 @@ TEST(VisuomotorMemory, BadInputThrows) {
                     "must be positive", "0x240");
   sm::Anticipation out;
   SM_EXPECT_INVALID(m.anticipate(h2, a3, {320, -1}, out), "VisuomotorMemory::anticipate", "frame_size");
+}
+
+// Records whose X_s follows an exact linear law X = c + J q: the corrected anticipation must
+// land on c + J q^c for a command none of them has (the closed form), while eq. (18) stays at
+// the nearest record's X_s; with too few records both agree.
+TEST(VisuomotorMemory, LinearAnticipationFollowsAnExactLinearLaw) {
+  Eigen::Matrix<double, 2, 5> J;
+  J << -400.0, 0.0, 120.0, 60.0, -30.0,  //
+      0.0, 400.0, -80.0, 150.0, 20.0;
+  const Eigen::Vector2d c(160.0, 120.0);
+  std::mt19937_64 rng(21);
+  sm::VisuomotorMemory m({40, 2, 3});
+  for (int i = 0; i < 40; ++i) {
+    sm::VisuomotorRecord r = random_record(rng, 2, 3, i);
+    Eigen::VectorXd q(5);
+    q << r.head_posture, r.arm_posture;
+    q *= 0.3;
+    r.head_posture = q.head(2);
+    r.arm_posture = q.tail(3);
+    const Eigen::Vector2d x = c + J * q;
+    r.salient_point = {x.x(), x.y()};
+    m.add(r);
+  }
+  Eigen::VectorXd q_h(2), q_a(3);
+  q_h << 0.05, -0.12;
+  q_a << 0.2, -0.1, 0.07;
+  Eigen::VectorXd q(5);
+  q << q_h, q_a;
+  const Eigen::Vector2d expected = c + J * q;
+  const auto linear = m.anticipate_linear(q_h, q_a, {320, 240});
+  const auto nearest = m.anticipate(q_h, q_a, {320, 240});
+  ASSERT_TRUE(linear && nearest);
+  EXPECT_EQ(linear->record_index, nearest->record_index);
+  EXPECT_NEAR(linear->predicted_point.x, expected.x(), 1e-6);
+  EXPECT_NEAR(linear->predicted_point.y, expected.y(), 1e-6);
+  EXPECT_GT(cv::norm(nearest->predicted_point - cv::Point2d(expected.x(), expected.y())), 1.0);
+  // The crop is pasted at the corrected point: its mask's centre moves with it.
+  const cv::Moments ml = cv::moments(linear->mask, true), mn = cv::moments(nearest->mask, true);
+  ASSERT_GT(ml.m00, 0.0);
+  ASSERT_GT(mn.m00, 0.0);
+  const cv::Point2d shift = linear->predicted_point - nearest->predicted_point;
+  EXPECT_NEAR(ml.m10 / ml.m00 - mn.m10 / mn.m00, shift.x, 1.5);
+  EXPECT_NEAR(ml.m01 / ml.m00 - mn.m01 / mn.m00, shift.y, 1.5);
+
+  sm::VisuomotorMemory few({10, 2, 3});
+  for (int i = 0; i < 5; ++i) few.add(m.record(static_cast<std::size_t>(i)));  // 5 < n + 2 = 7
+  EXPECT_EQ(few.anticipate_linear(q_h, q_a, {320, 240})->predicted_point, few.anticipate(q_h, q_a, {320, 240})->predicted_point);
+  EXPECT_FALSE(sm::VisuomotorMemory({10, 2, 3}).anticipate_linear(q_h, q_a, {320, 240}).has_value());
+  SM_EXPECT_INVALID((void)m.anticipate_linear(q_h, Eigen::VectorXd(2), {320, 240}), "VisuomotorMemory::anticipate", "q_a_command");
 }

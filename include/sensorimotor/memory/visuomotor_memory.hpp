@@ -132,6 +132,21 @@ class VisuomotorMemory {
   bool anticipate(const Eigen::VectorXd& q_h_command, const Eigen::VectorXd& q_a_command,
                   cv::Size frame_size, Anticipation& out) const;
 
+  /// Body anticipation with a first-order correction (beyond 000): the record k of eq. (19)
+  /// anchors the prediction and the memory's own average visuomotor slope moves it to the
+  /// command,
+  ///   X^p = X_s^{m_k} + Ĵ ([q_h^c, q_a^c] − [q_h^{m_k}, q_a^{m_k}]),
+  /// where Ĵ (2 × (n_h + n_a), px per posture unit) is the least-squares slope of the
+  /// stored X_s over the stored postures, X_s ≈ c + Ĵ [q_h, q_a] (minimum-norm solution when
+  /// some joint never varied). The nearest record misses by the posture it differs by; the
+  /// slope mostly removes the head's part (a shift of the whole view) and much of the arm's.
+  /// With fewer than n_h + n_a + 2 records it equals anticipate(). The crop is pasted at X^p.
+  /// Allocates (the fit is solved per call; O(N (n_h + n_a)²)).
+  /// 	hrows InvalidArgument as anticipate().
+  [[nodiscard]] std::optional<Anticipation> anticipate_linear(const Eigen::VectorXd& q_h_command,
+                                                              const Eigen::VectorXd& q_a_command,
+                                                              cv::Size frame_size) const;
+
   /// Writes the parameters and every record (oldest first) through cv::FileStorage; the
   /// format follows the extension (.yml/.yaml, .json, .xml, optionally + .gz). Doubles
   /// (written with 17 significant digits) and images round-trip bit for bit.
@@ -144,6 +159,7 @@ class VisuomotorMemory {
   [[nodiscard]] static VisuomotorMemory load(const std::string& path);
 
  private:
+  void paste(const VisuomotorRecord& r, cv::Point2d at, cv::Size frame_size, Anticipation& out) const;
   [[nodiscard]] std::size_t physical(std::size_t i) const;
   [[nodiscard]] std::size_t logical(std::size_t slot) const;
   void store(const VisuomotorRecord& record);
