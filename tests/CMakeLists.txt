@@ -1,11 +1,18 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The test binaries of these modules count every operator new (support/allocation_counter.cpp
+# replaces it), so their tests can prove that a hot path allocates nothing.
+set(SENSORIMOTOR_ALLOCATION_COUNTED saliency logpolar)
+
 # sensorimotor_add_tests(<module> [LIBS <target>...]): one gtest binary per test folder,
 # tests/<module>/*_test.cpp, linked with sensorimotor::<module>, the testbed and gtest_main.
 function(sensorimotor_add_tests module)
   cmake_parse_arguments(PARSE_ARGV 1 ARG "" "" "LIBS")
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp")
+  if(module IN_LIST SENSORIMOTOR_ALLOCATION_COUNTED)
+    list(APPEND sources "${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp")
+  endif()
   if(NOT sources)
     message(FATAL_ERROR "sensorimotor_add_tests(${module}): no tests/${module}/*_test.cpp")
   endif()

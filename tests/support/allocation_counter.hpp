@@ -1,6 +1,7 @@
 #pragma once
 // Counts calls of the global operator new in this test binary (the replacement lives in
-// allocation_counter.cpp), so a test can prove that a hot path allocates nothing.
+// allocation_counter.cpp, compiled into the binaries that tests/CMakeLists.txt lists), so a
+// test can prove that a hot path allocates nothing.
 
 #include <cstddef>
 
