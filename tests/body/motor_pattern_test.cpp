@@ -11,12 +11,7 @@ namespace sm = sensorimotor;
 
 namespace {
 
-Eigen::VectorXd vec(std::initializer_list<double> v) {
-  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
-}
+using sensorimotor::test::vec;
 
 sm::VisuomotorMemory one_record_memory(const Eigen::VectorXd& q_h, const Eigen::VectorXd& q_a) {
   sm::VisuomotorMemory::Params p;

@@ -15,12 +15,7 @@ namespace servo = sensorimotor::servo;
 
 namespace {
 
-Eigen::VectorXd vec(std::initializer_list<double> v) {
-  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
-}
+using sensorimotor::test::vec;
 
 }  // namespace
 

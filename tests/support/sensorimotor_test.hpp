@@ -3,12 +3,21 @@
 
 #include <sensorimotor/core/error.hpp>
 
+#include <Eigen/Core>
 #include <gtest/gtest.h>
 
 #include <initializer_list>
 #include <string>
 
 namespace sensorimotor::test {
+
+// An Eigen vector from a list: vec({0.1, 0.2}).
+inline Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) out[i++] = x;
+  return out;
+}
 
 // Runs `body` and checks that it throws sensorimotor::InvalidArgument whose message
 // contains every string of `needles` (the function and the argument it must name).

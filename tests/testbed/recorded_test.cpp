@@ -15,12 +15,7 @@ robot::Frame solid(double stamp, int value, cv::Size size = {8, 6}) {
   return {cv::Mat(size, CV_8UC3, cv::Scalar::all(value)), stamp};
 }
 
-Eigen::VectorXd vec(std::initializer_list<double> v) {
-  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
-}
+using sensorimotor::test::vec;
 
 }  // namespace
 
