@@ -21,3 +21,12 @@ endforeach()
 # The list of example programs, one path a line, for scripts/dev demo.
 list(JOIN SENSORIMOTOR_EXAMPLE_FILES "\n" example_lines)
 file(GENERATE OUTPUT "${PROJECT_BINARY_DIR}/examples.txt" CONTENT "${example_lines}\n")
+
+# The acceptance of 001 Fig. 9 as a test: the example's result lines must order the three
+# methods' view areas 3 > 2 > 1 and keep the object centred within 3 px.
+if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_03_object_observation)
+  add_test(NAME example.03_object_observation_fig9
+           COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:example_03_object_observation>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fig9 -P "${CMAKE_CURRENT_SOURCE_DIR}/03_object_observation/check.cmake")
+  set_tests_properties(example.03_object_observation_fig9 PROPERTIES LABELS example)
+endif()
