@@ -70,9 +70,8 @@ sm::BodyDefinition::Params body_params(std::size_t capacity) {
   return p;
 }
 
-std::unique_ptr<sm::MotorPattern> make_pattern(const Condition& c, const tb::ArmWorld& world_limits_source,
+std::unique_ptr<sm::MotorPattern> make_pattern(const Condition& c,
                                                sm::robot::JointGroup& head, sm::robot::JointGroup& arm, std::uint64_t seed) {
-  (void)world_limits_source;
   const Eigen::VectorXd head_home = Eigen::VectorXd::Zero(tb::ArmWorld::kHeadJoints);
   Eigen::VectorXd arm_home = Eigen::VectorXd::Zero(tb::ArmWorld::kArmJoints);
   arm_home[0] = c.arm_home_shoulder;
@@ -115,7 +114,7 @@ Trial run_trial(const Condition& c, std::uint64_t seed, sm::BodyDefinition* keep
   wp.distractor = c.distractor;
   wp.hand = c.hand;
   tb::ArmWorld world(clock, wp);
-  auto pattern = make_pattern(c, world, world.head(), world.arm(), seed);
+  auto pattern = make_pattern(c, world.head(), world.arm(), seed);
   sm::BodyDefinition local(body_params(c.capacity));
   sm::BodyDefinition& body = keep != nullptr ? *keep : local;
   sm::BodyExplorer::Params ep;
