@@ -76,7 +76,7 @@ class BodyDefinition {
     double rest_arm_speed = 0.05;      ///< V_a at or below this: the arm rests, q units/s (>= 0)
     double rest_image_speed = 30.0;    ///< faster than this while the arm rests: not the body, px/s (>= 0)
     int min_blob_pixels = 40;          ///< smallest blob stored, px (>= 1)
-    double max_blob_error = 0.15;      ///< largest normalised log-polar error stored, [0, 1]
+    double max_blob_error = 0.10;      ///< largest normalised log-polar error stored, [0, 1]
     /// \throws InvalidArgument naming the offending field.
     void validate() const;
     /// MotionSaliency::Params with region_hold_frames = 60 and region_gate = 60.
