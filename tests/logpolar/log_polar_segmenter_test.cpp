@@ -20,15 +20,6 @@ namespace {
 
 constexpr double kPi = 3.141592653589793;
 
-tb::Shape disk(cv::Point2d p, double radius, cv::Scalar bgr) {
-  tb::Shape s;
-  s.kind = tb::Shape::Kind::disk;
-  s.p0 = p;
-  s.radius = radius;
-  s.bgr = bgr;
-  return s;
-}
-
 double iou(const cv::Mat& a, const cv::Mat& b) {
   const int inter = cv::countNonZero(a & b);
   const int uni = cv::countNonZero(a | b);
@@ -39,7 +30,7 @@ double iou(const cv::Mat& a, const cv::Mat& b) {
 
 TEST(LogPolarSegmenter, DiskOfKnownRadiusOnTexture) {
   for (const double radius : {18.0, 30.0, 45.0}) {
-    const tb::MovingShapes scene({320, 240}, 5, {disk({160.0, 118.0}, radius, cv::Scalar(30, 30, 220))});
+    const tb::MovingShapes scene({320, 240}, 5, {tb::Shape::disk({160.0, 118.0}, radius, cv::Scalar(30, 30, 220))});
     const cv::Mat frame = scene.render(0.0);
     sm::LogPolarSegmenter seg;
     const sm::LogPolarBlob& blob = seg.segment(frame, {160.0, 118.0});
@@ -70,7 +61,7 @@ TEST(LogPolarSegmenter, ColourPicksItsChannel) {
                         {cv::Scalar(25, 25, 25), sm::OpponentChannel::I}};
   sm::LogPolarSegmenter seg;
   for (const Case& c : cases) {
-    const tb::MovingShapes scene({320, 240}, 9, {disk({150.0, 130.0}, 28.0, c.bgr)});
+    const tb::MovingShapes scene({320, 240}, 9, {tb::Shape::disk({150.0, 130.0}, 28.0, c.bgr)});
     const cv::Mat frame = scene.render(0.0);
     const sm::LogPolarBlob& blob = seg.segment(frame, {150.4, 129.7});
     EXPECT_EQ(blob.channel, c.expected) << "colour " << c.bgr << " got " << sm::to_string(blob.channel)
@@ -129,7 +120,7 @@ TEST(LogPolarSegmenter, SamplesTheLogPolarGridBilinearly) {
 }
 
 TEST(LogPolarSegmenter, MaskIsThePolygonOfTheBorderAndImageIsTheMaskedCrop) {
-  const tb::MovingShapes scene({320, 240}, 4, {disk({100.0, 140.0}, 25.0, cv::Scalar(40, 200, 40))});
+  const tb::MovingShapes scene({320, 240}, 4, {tb::Shape::disk({100.0, 140.0}, 25.0, cv::Scalar(40, 200, 40))});
   const cv::Mat frame = scene.render(0.0);
   sm::LogPolarSegmenter seg;
   const sm::LogPolarBlob& blob = seg.segment(frame, {100.0, 140.0});
@@ -166,7 +157,7 @@ TEST(LogPolarSegmenter, MaskIsThePolygonOfTheBorderAndImageIsTheMaskedCrop) {
 
 TEST(LogPolarSegmenter, RowsStopAtTheFrameBorder) {
   // A disk cut by the left border; the centre 6 px from it.
-  const tb::MovingShapes scene({200, 150}, 8, {disk({6.0, 75.0}, 24.0, cv::Scalar(220, 40, 40))});
+  const tb::MovingShapes scene({200, 150}, 8, {tb::Shape::disk({6.0, 75.0}, 24.0, cv::Scalar(220, 40, 40))});
   const cv::Mat frame = scene.render(0.0);
   sm::LogPolarSegmenter seg;
   const sm::LogPolarBlob& blob = seg.segment(frame, {6.0, 75.0});
@@ -190,7 +181,7 @@ TEST(LogPolarSegmenter, RowsStopAtTheFrameBorder) {
 }
 
 TEST(LogPolarSegmenter, AllocatesNothingAfterTheFirstCall) {
-  const tb::MovingShapes scene({320, 240}, 4, {disk({120.0, 100.0}, 30.0, cv::Scalar(30, 210, 230))});
+  const tb::MovingShapes scene({320, 240}, 4, {tb::Shape::disk({120.0, 100.0}, 30.0, cv::Scalar(30, 210, 230))});
   const cv::Mat frame = scene.render(0.0);
   sm::LogPolarSegmenter seg;
   seg.segment(frame, {120.0, 100.0});
@@ -206,7 +197,7 @@ TEST(LogPolarSegmenter, AllocatesNothingAfterTheFirstCall) {
 TEST(LogPolarSegmenter, MovableNotCopyable) {
   static_assert(std::is_move_constructible_v<sm::LogPolarSegmenter> && std::is_move_assignable_v<sm::LogPolarSegmenter>);
   static_assert(!std::is_copy_constructible_v<sm::LogPolarSegmenter>);
-  const tb::MovingShapes scene({160, 120}, 4, {disk({80.0, 60.0}, 20.0, cv::Scalar(30, 30, 220))});
+  const tb::MovingShapes scene({160, 120}, 4, {tb::Shape::disk({80.0, 60.0}, 20.0, cv::Scalar(30, 30, 220))});
   const cv::Mat frame = scene.render(0.0);
   sm::LogPolarSegmenter a;
   const int area = a.segment(frame, {80.0, 60.0}).area;

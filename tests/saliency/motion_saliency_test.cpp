@@ -49,27 +49,6 @@ cv::Point2d mask_centre(const cv::Mat& before, const cv::Mat& after, const cv::M
   return {sx / m, sy / m};
 }
 
-tb::Shape disk(cv::Point2d p0, cv::Point2d v, double radius, cv::Scalar bgr) {
-  tb::Shape s;
-  s.kind = tb::Shape::Kind::disk;
-  s.p0 = p0;
-  s.v = v;
-  s.radius = radius;
-  s.bgr = bgr;
-  return s;
-}
-
-tb::Shape box(cv::Point2d p0, cv::Point2d v, double w, double h, cv::Scalar bgr) {
-  tb::Shape s;
-  s.kind = tb::Shape::Kind::box;
-  s.p0 = p0;
-  s.v = v;
-  s.width = w;
-  s.height = h;
-  s.bgr = bgr;
-  return s;
-}
-
 }  // namespace
 
 TEST(MotionSaliency, FirstFrameHasNoPointAndTheImageCentre) {
@@ -107,7 +86,7 @@ TEST(MotionSaliency, BoxStepOnAUniformBackgroundGivesTheClosedFormCentre) {
 }
 
 TEST(MotionSaliency, DiskOnTexturedBackgroundMatchesTheMaskCentre) {
-  const tb::MovingShapes scene({320, 240}, 7, {disk({100.3, 120.6}, {95.0, -40.0}, 18.0, cv::Scalar(30, 230, 250))});
+  const tb::MovingShapes scene({320, 240}, 7, {tb::Shape::disk({100.3, 120.6}, 18.0, cv::Scalar(30, 230, 250), {95.0, -40.0})});
   sm::MotionSaliency saliency;
   const int shape_grey = grey(scene.shapes()[0].bgr);
   for (int k = 0; k < 5; ++k) {
@@ -187,7 +166,7 @@ TEST(MotionSaliency, VelocityUsesTheStampsOfIrregularFrames) {
 }
 
 TEST(MotionSaliency, StaticSceneGivesNoFreshPoint) {
-  const tb::MovingShapes scene({320, 240}, 3, {disk({100, 100}, {0, 0}, 20, cv::Scalar(0, 0, 255))});
+  const tb::MovingShapes scene({320, 240}, 3, {tb::Shape::disk({100, 100}, 20, cv::Scalar(0, 0, 255))});
   sm::MotionSaliency saliency;
   for (int k = 0; k < 5; ++k) {
     const auto& r = saliency.update(scene.render(k / 30.0), k / 30.0);
@@ -220,8 +199,8 @@ TEST(MotionSaliency, NoiseFloorDropsSmallDifferences) {
 TEST(MotionSaliency, TwoObjectsMovingApartGiveTwoRegionsWithTheirCentres) {
   // Two boxes moving apart at ±120 px/s (4 px a frame) over a textured background.
   const tb::MovingShapes scene({320, 240}, 11,
-                               {box({110, 100}, {-120, 0}, 24, 30, cv::Scalar(250, 250, 250)),
-                                box({210, 140}, {120, 0}, 28, 28, cv::Scalar(15, 10, 20))});
+                               {tb::Shape::box({110, 100}, 24, 30, cv::Scalar(250, 250, 250), {-120, 0}),
+                                tb::Shape::box({210, 140}, 28, 28, cv::Scalar(15, 10, 20), {120, 0})});
   sm::MotionSaliency saliency;
   int ids[2] = {0, 0};
   cv::Point2d previous[2];
@@ -297,7 +276,7 @@ TEST(MotionSaliency, AtMostMaxRegionsAndTheLargestAreKept) {
   // Six boxes of increasing size moving down; K = 4 keeps the four largest.
   std::vector<tb::Shape> shapes;
   for (int i = 0; i < 6; ++i) {
-    shapes.push_back(box({40.0 + 80 * i, 60}, {0, 60}, 10.0 + 4 * i, 10.0 + 4 * i, cv::Scalar(250, 250, 250)));
+    shapes.push_back(tb::Shape::box({40.0 + 80 * i, 60}, 10.0 + 4 * i, 10.0 + 4 * i, cv::Scalar(250, 250, 250), {0, 60}));
   }
   const tb::MovingShapes scene({480, 160}, 2, shapes, 0.0);
   sm::MotionSaliency saliency;

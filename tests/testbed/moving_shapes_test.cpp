@@ -14,15 +14,6 @@ namespace {
 
 constexpr double kPi = 3.141592653589793;
 
-tb::Shape disk(cv::Point2d p0, double radius, cv::Scalar bgr) {
-  tb::Shape s;
-  s.kind = tb::Shape::Kind::disk;
-  s.p0 = p0;
-  s.radius = radius;
-  s.bgr = bgr;
-  return s;
-}
-
 }  // namespace
 
 TEST(MovingShapes, MasksHaveTheGeometricAreasAndCentres) {
@@ -38,7 +29,7 @@ TEST(MovingShapes, MasksHaveTheGeometricAreasAndCentres) {
   arm.width = 12.0;
   arm.hand_radius = 0.0;
   arm.angle0 = -0.5;
-  const tb::MovingShapes scene({240, 200}, 1, {disk({100.5, 80.25}, 20.0, cv::Scalar(0, 0, 255)), box, arm});
+  const tb::MovingShapes scene({240, 200}, 1, {tb::Shape::disk({100.5, 80.25}, 20.0, cv::Scalar(0, 0, 255)), box, arm});
   // Pixel counts against the areas (a disk of radius 20: π r² within its perimeter).
   EXPECT_NEAR(cv::countNonZero(scene.mask(0, 0.0)), kPi * 400.0, 2 * kPi * 20.0 * 0.5);
   EXPECT_EQ(cv::countNonZero(scene.mask(1, 0.0)), 200);  // [50, 70) × [45, 55)
@@ -56,8 +47,8 @@ TEST(MovingShapes, MasksHaveTheGeometricAreasAndCentres) {
 }
 
 TEST(MovingShapes, RenderIsBackgroundOutsideAndShapeColourInside) {
-  const tb::MovingShapes scene({160, 120}, 3, {disk({50, 60}, 15, cv::Scalar(10, 20, 230)),
-                                               disk({62, 60}, 10, cv::Scalar(200, 40, 40))});
+  const tb::MovingShapes scene({160, 120}, 3, {tb::Shape::disk({50, 60}, 15, cv::Scalar(10, 20, 230)),
+                                               tb::Shape::disk({62, 60}, 10, cv::Scalar(200, 40, 40))});
   const cv::Mat frame = scene.render(0.0);
   const cv::Mat first = scene.visible_mask(0, 0.0), second = scene.visible_mask(1, 0.0);
   int wrong = 0;
@@ -126,12 +117,12 @@ TEST(MovingShapes, DeterministicRecordingAndScaling) {
 TEST(MovingShapes, RejectsBadInput) {
   SM_EXPECT_INVALID((void)tb::MovingShapes({0, 10}, 1, {}), "MovingShapes", "size");
   SM_EXPECT_INVALID((void)tb::MovingShapes({10, 10}, 1, {}, -1.0), "MovingShapes", "grain");
-  SM_EXPECT_INVALID((void)tb::MovingShapes({10, 10}, 1, {disk({1, 1}, 0.0, cv::Scalar())}), "MovingShapes",
+  SM_EXPECT_INVALID((void)tb::MovingShapes({10, 10}, 1, {tb::Shape::disk({1, 1}, 0.0, cv::Scalar())}), "MovingShapes",
                     "shapes[0].radius");
-  tb::Shape bad = disk({1, 1}, 2, cv::Scalar());
+  tb::Shape bad = tb::Shape::disk({1, 1}, 2, cv::Scalar());
   bad.v.x = std::numeric_limits<double>::quiet_NaN();
   SM_EXPECT_INVALID((void)tb::MovingShapes({10, 10}, 1, {bad}), "MovingShapes", "shapes[0].v.x", "finite");
-  const tb::MovingShapes scene({10, 10}, 1, {disk({5, 5}, 2, cv::Scalar())});
+  const tb::MovingShapes scene({10, 10}, 1, {tb::Shape::disk({5, 5}, 2, cv::Scalar())});
   SM_EXPECT_INVALID((void)scene.mask(1, 0.0), "MovingShapes::mask", "i", "< 1");
   SM_EXPECT_INVALID((void)scene.render(std::numeric_limits<double>::infinity()), "MovingShapes::render", "t");
   SM_EXPECT_INVALID((void)scene.record(0.0, 0.0, 2), "MovingShapes::record", "fps");

@@ -40,6 +40,29 @@ struct Shape {
   double phase = 0.0;          ///< φ, rad
   double angle0 = 0.0;         ///< α0, rad (arm)
   double angle_amplitude = 0.0;  ///< α_A, rad (arm)
+
+  /// A disk of `radius` px at p0 moving at constant velocity v, px/s.
+  static Shape disk(cv::Point2d p0, double radius, cv::Scalar bgr, cv::Point2d v = {}) {
+    Shape s;
+    s.kind = Kind::disk;
+    s.p0 = p0;
+    s.v = v;
+    s.radius = radius;
+    s.bgr = bgr;
+    return s;
+  }
+
+  /// A width × height px box centred at p0 moving at constant velocity v, px/s.
+  static Shape box(cv::Point2d p0, double width, double height, cv::Scalar bgr, cv::Point2d v = {}) {
+    Shape s;
+    s.kind = Kind::box;
+    s.p0 = p0;
+    s.v = v;
+    s.width = width;
+    s.height = height;
+    s.bgr = bgr;
+    return s;
+  }
 };
 
 /// Shapes drawn in order (later in front) over textured_background(size, seed, grain).
