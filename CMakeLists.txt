@@ -42,6 +42,7 @@ sensorimotor_add_module(servo SOURCES src/servo/image_jacobian.cpp src/servo/joi
 
 # Loops: compose modules and talk to the robot only through the robot interfaces.
 sensorimotor_add_module(body SOURCES src/body/body_definition.cpp src/body/motor_pattern.cpp src/body/body_explorer.cpp
+                        src/body/view_shift_estimator.cpp
                         DEPENDS core robot saliency logpolar correlation memory motor)
 
 # The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.

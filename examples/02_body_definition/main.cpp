@@ -217,6 +217,10 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
   sm::BodyDefinition body(body_params(100));
   (void)run_trial(fill, seed, &body);
   const sm::VisuomotorMemory& memory = body.memory();
+  const std::optional<Eigen::MatrixXd> J_x_qh = body.view_shift().jacobian();
+  if (J_x_qh) std::printf("view_shift seed=%llu pairs=%zu J_x_qh_px_per_rad=[%.1f %.1f; %.1f %.1f] (testbed: [-400 0; 0 400])\n",
+                          static_cast<unsigned long long>(seed), body.view_shift().pairs(), (*J_x_qh)(0, 0), (*J_x_qh)(0, 1),
+                          (*J_x_qh)(1, 0), (*J_x_qh)(1, 1));
 
   tb::DeterministicClock clock;
   tb::ArmWorld::Params wp;
@@ -241,8 +245,10 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
       return sm::normalize(*arm, al, ah).cwiseMax(-1.0).cwiseMin(1.0);
     });
     const Eigen::VectorXd q_h = sm::denormalize(target.head, hl, hh), q_a = sm::denormalize(target.arm, al, ah);
-    // X_s^p of eq. (18)–(20), moved by the memory's own visuomotor slope (docs/body.md).
-    const auto anticipated = memory.anticipate_linear(q_h, q_a, tb::ArmWorld::kViewSize);
+    // X_s^p of eq. (18)–(20) with the head's learned image shift and the memory's arm slope
+    // (docs/body.md).
+    const auto anticipated = J_x_qh ? memory.anticipate_compensated(q_h, q_a, *J_x_qh, tb::ArmWorld::kViewSize)
+                                    : memory.anticipate_linear(q_h, q_a, tb::ArmWorld::kViewSize);
     if (!anticipated) continue;
     // Execute the command, then look (5 s later, as Fig. 18).
     world.head().command_positions(q_h);

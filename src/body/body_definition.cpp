@@ -19,6 +19,7 @@ void BodyDefinition::Params::validate() const {
   saliency.validate();
   logpolar.validate();
   memory.validate();
+  view_shift.validate();
   check::at_least(static_cast<long long>(window), 2, f, "window");
   check::positive(sampling_interval, f, "sampling_interval");
   check::in_range(threshold, -1.0, 1.0, f, "threshold");
@@ -35,12 +36,14 @@ void BodyDefinition::Params::validate() const {
 }
 
 BodyDefinition::BodyDefinition(const Params& params)
-    : params_((params.validate(), params)), saliency_(params.saliency), segmenter_(params.logpolar), memory_(params.memory) {
+    : params_((params.validate(), params)), saliency_(params.saliency), segmenter_(params.logpolar), memory_(params.memory),
+      view_shift_(params.memory.head_joints, params.view_shift) {
   candidates_.reserve(static_cast<std::size_t>(std::max(1, params_.saliency.max_regions)));
 }
 
 void BodyDefinition::reset() {
   saliency_.reset();
+  view_shift_.forget_frame();
   candidates_.clear();
   last_sample_.reset();
   last_ = BodyObservation{};
@@ -108,6 +111,7 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
   last_.head_moving = v_h > params_.head_still_speed;
   last_.correlation.reset();
   last_.region_id.reset();
+  if (params_.learn_view_shift) view_shift_.observe(saliency_.gray(), q_h);
 
   if (last_.head_moving) {  // 000 §IV-B: the visual motion is not the arm's while the head turns
     for (Candidate& c : candidates_) {

@@ -272,6 +272,19 @@ std::optional<std::size_t> VisuomotorMemory::nearest_posture(const Eigen::Vector
   return logical(best_slot);
 }
 
+std::optional<std::size_t> VisuomotorMemory::nearest_arm(const Eigen::VectorXd& q_a) const {
+  check_posture(q_a, params_.arm_joints, "VisuomotorMemory::nearest_arm", "q_a");
+  if (size_ == 0) return std::nullopt;
+  const std::size_t start = full() ? next_ : 0;
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t best_slot = start;
+  const std::size_t stride = params_.capacity;
+  scan(arms_.data(), params_.arm_joints, q_a.data(), nullptr, 0, nullptr, stride, start, full() ? params_.capacity : size_,
+       best, best_slot);
+  scan(arms_.data(), params_.arm_joints, q_a.data(), nullptr, 0, nullptr, stride, 0, start, best, best_slot);
+  return logical(best_slot);
+}
+
 std::optional<Eigen::VectorXd> VisuomotorMemory::recall_arm(const Eigen::VectorXd& q_h_command) const {
   check_posture(q_h_command, params_.head_joints, "VisuomotorMemory::recall_arm", "q_h_command");
   const std::optional<std::size_t> k = nearest_head(q_h_command);  // eq. (16)-(17)
@@ -335,6 +348,44 @@ std::optional<Anticipation> VisuomotorMemory::anticipate_linear(const Eigen::Vec
   dq << q_h_command - k.head_posture, q_a_command - k.arm_posture;
   const Eigen::Vector2d shift = beta.bottomRows(n).transpose() * dq;
   paste(k, k.salient_point + cv::Point2d(shift.x(), shift.y()), frame_size, *out);
+  return out;
+}
+
+std::optional<Anticipation> VisuomotorMemory::anticipate_compensated(const Eigen::VectorXd& q_h_command,
+                                                                    const Eigen::VectorXd& q_a_command,
+                                                                    const Eigen::MatrixXd& J_x_qh,
+                                                                    cv::Size frame_size) const {
+  constexpr const char* function = "VisuomotorMemory::anticipate_compensated";
+  check_posture(q_h_command, params_.head_joints, function, "q_h_command");
+  check_posture(q_a_command, params_.arm_joints, function, "q_a_command");
+  check::matrix_size(J_x_qh, 2, params_.head_joints, function, "J_x_qh");
+  check::finite(J_x_qh, function, "J_x_qh");
+  if (frame_size.width <= 0 || frame_size.height <= 0) {
+    check::fail(function, "frame_size", "must be positive", check::to_text(frame_size));
+  }
+  const std::optional<std::size_t> k = nearest_arm(q_a_command);
+  if (!k) return std::nullopt;
+  const Eigen::Index na = params_.arm_joints;
+  const VisuomotorRecord& anchor = slots_[physical(*k)];
+  Eigen::Vector2d shift = J_x_qh * (q_h_command - anchor.head_posture);
+  if (static_cast<Eigen::Index>(size_) >= na + 2) {
+    // X_s − J_x_qh q_h ≈ c + Ĵ_a q_a over every record, least squares (minimum norm).
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(size_), na + 1);
+    Eigen::MatrixXd Y(static_cast<Eigen::Index>(size_), 2);
+    for (std::size_t i = 0; i < size_; ++i) {
+      const VisuomotorRecord& r = slots_[physical(i)];
+      const Eigen::Index row = static_cast<Eigen::Index>(i);
+      const Eigen::Vector2d compensated = Eigen::Vector2d(r.salient_point.x, r.salient_point.y) - J_x_qh * r.head_posture;
+      A(row, 0) = 1.0;
+      A.block(row, 1, 1, na) = r.arm_posture.transpose();
+      Y.row(row) = compensated.transpose();
+    }
+    const Eigen::MatrixXd beta = A.completeOrthogonalDecomposition().solve(Y);  // (n_a + 1) × 2
+    shift += beta.bottomRows(na).transpose() * (q_a_command - anchor.arm_posture);
+  }
+  Anticipation out;
+  out.record_index = *k;
+  paste(anchor, anchor.salient_point + cv::Point2d(shift.x(), shift.y()), frame_size, out);
   return out;
 }
 

@@ -166,3 +166,30 @@ TEST(BodyDefinition, RejectsBadInput) {
   SM_EXPECT_INVALID(sm::BodyDefinition(bad([](auto& p) { p.rest_image_speed = NAN; })), "rest_image_speed");
   SM_EXPECT_INVALID(sm::BodyDefinition(bad([](auto& p) { p.memory.capacity = 0; })), "capacity");
 }
+
+// The view shift is learned on the way: a head turning while the arm moves gives the
+// testbed's J_x_qh = [−400 0; 0 400] px/rad (the view centre is (520 + 400 pan, 360 − 400 tilt)).
+TEST(BodyDefinition, LearnsTheHeadViewShiftWhileItWorks) {
+  const auto run = [](bool learn) {
+    tb::DeterministicClock clock;
+    tb::ArmWorld world(clock, tb::ArmWorld::Params{});
+    sm::BodyDefinition::Params p = params_for_world();
+    p.learn_view_shift = learn;
+    sm::BodyDefinition body(p);
+    for (int i = 1; i <= 300; ++i) {
+      const double t = i / 30.0;
+      world.head().command_velocities(vec({0.4 * std::cos(0.8 * t), 0.4 * std::sin(1.1 * t)}));
+      world.arm().command_velocities(vec({0.8 * std::sin(2.0 * t), 0.6 * std::cos(1.5 * t), 0.0}));
+      clock.sleep_until(t);
+      const auto frame = world.camera().grab();
+      body.observe(frame->image, frame->stamp, world.head().positions(), world.arm().positions());
+    }
+    return body.view_shift();
+  };
+  const sm::ViewShiftEstimator learned = run(true);
+  ASSERT_TRUE(learned.jacobian().has_value());
+  Eigen::MatrixXd truth(2, 2);
+  truth << -400.0, 0.0, 0.0, 400.0;
+  EXPECT_LT((*learned.jacobian() - truth).cwiseAbs().maxCoeff(), 4.0) << *learned.jacobian();
+  EXPECT_EQ(run(false).pairs(), 0u);
+}

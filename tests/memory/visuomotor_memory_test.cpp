@@ -126,6 +126,8 @@ TEST(VisuomotorMemory, EmptyMemoryAnswersNothing) {
   const Eigen::VectorXd qh = Eigen::VectorXd::Zero(2), qa = Eigen::VectorXd::Zero(3);
   EXPECT_FALSE(m.nearest_head(qh).has_value());
   EXPECT_FALSE(m.nearest_posture(qh, qa).has_value());
+  EXPECT_FALSE(m.nearest_arm(qa).has_value());
+  EXPECT_FALSE(m.anticipate_compensated(qh, qa, Eigen::MatrixXd::Zero(2, 2), {320, 240}).has_value());
   EXPECT_FALSE(m.recall_arm(qh).has_value());
   EXPECT_FALSE(m.anticipate(qh, qa, {320, 240}).has_value());
   sm::Anticipation out;
@@ -248,6 +250,12 @@ TEST(VisuomotorMemory, RecallAndNearestMatchBruteForce) {
         for (Eigen::Index j = 0; j < na; ++j) s += (qa[j] - k.arm_posture[j]) * (qa[j] - k.arm_posture[j]);
         return std::sqrt(s);  // eq. (20)
       });
+      const auto want_arm = brute_nearest(kept, [&](const sm::VisuomotorRecord& k) {
+        double s = 0;
+        for (Eigen::Index j = 0; j < na; ++j) s += (qa[j] - k.arm_posture[j]) * (qa[j] - k.arm_posture[j]);
+        return std::sqrt(s);
+      });
+      ASSERT_EQ(m.nearest_arm(qa), want_arm);
       ASSERT_EQ(m.nearest_head(qh), want_head);
       ASSERT_EQ(m.nearest_posture(qh, qa), want_posture);
       const std::optional<Eigen::VectorXd> arm = m.recall_arm(qh);
@@ -528,4 +536,76 @@ TEST(VisuomotorMemory, LinearAnticipationFollowsAnExactLinearLaw) {
   EXPECT_EQ(few.anticipate_linear(q_h, q_a, {320, 240})->predicted_point, few.anticipate(q_h, q_a, {320, 240})->predicted_point);
   EXPECT_FALSE(sm::VisuomotorMemory({10, 2, 3}).anticipate_linear(q_h, q_a, {320, 240}).has_value());
   SM_EXPECT_INVALID((void)m.anticipate_linear(q_h, Eigen::VectorXd(2), {320, 240}), "VisuomotorMemory::anticipate", "q_a_command");
+}
+
+// A world where the head slides the view by J_h Δq_h and the arm moves its point by J_a Δq_a:
+// with J_h given, the head-compensated fit is exact, the anchor is the arm-nearest record,
+// and both the nearest record of eq. (19) and the plain linear fit miss.
+TEST(VisuomotorMemory, CompensatedAnticipationFollowsAnExactLaw) {
+  Eigen::MatrixXd J_h(2, 2), J_a(2, 3);
+  J_h << -400.0, 0.0, 0.0, 400.0;
+  J_a << 90.0, -60.0, 30.0, 150.0, 20.0, -45.0;
+  const Eigen::Vector2d c(160.0, 120.0);
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  sm::VisuomotorMemory m({60, 2, 3});
+  std::deque<sm::VisuomotorRecord> kept;
+  for (int i = 0; i < 75; ++i) {  // wraps the ring
+    sm::VisuomotorRecord r = random_record(rng, 2, 3, i);
+    r.head_posture *= 0.4;
+    const Eigen::Vector2d x = c + J_h * r.head_posture + J_a * r.arm_posture;
+    r.salient_point = {x.x(), x.y()};
+    m.add(r);
+    kept.push_back(deep_copy(r));
+    if (kept.size() > 60) kept.pop_front();
+  }
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q_h(2), q_a(3);
+    q_h << 0.4 * unit(rng), 0.4 * unit(rng);
+    q_a << unit(rng), unit(rng), unit(rng);
+    const Eigen::Vector2d expected = c + J_h * q_h + J_a * q_a;
+    const auto got = m.anticipate_compensated(q_h, q_a, J_h, {320, 240});
+    ASSERT_TRUE(got);
+    const auto want_k = brute_nearest(kept, [&](const sm::VisuomotorRecord& k) { return (q_a - k.arm_posture).norm(); });
+    EXPECT_EQ(got->record_index, *want_k);
+    EXPECT_NEAR(got->predicted_point.x, expected.x(), 1e-6);
+    EXPECT_NEAR(got->predicted_point.y, expected.y(), 1e-6);
+    const auto nearest = m.anticipate(q_h, q_a, {320, 240});
+    EXPECT_GT(cv::norm(nearest->predicted_point - cv::Point2d(expected.x(), expected.y())), 1.0);
+  }
+  // A wrong head Jacobian is not silently corrected: the head part follows it.
+  Eigen::VectorXd q_h(2), q_a(3);
+  q_h << 0.1, -0.2;
+  q_a << 0.3, 0.1, -0.5;
+  const auto right = m.anticipate_compensated(q_h, q_a, J_h, {320, 240});
+  const auto wrong = m.anticipate_compensated(q_h, q_a, Eigen::MatrixXd::Zero(2, 2), {320, 240});
+  ASSERT_TRUE(right && wrong);
+  EXPECT_GT(cv::norm(right->predicted_point - wrong->predicted_point), 10.0);
+  // The crop is pasted at the predicted point: its mask's centre is there.
+  const auto far = m.anticipate_compensated(q_h, q_a, J_h, {2000, 2000});
+  const sm::VisuomotorRecord& k = m.record(far->record_index);
+  const cv::Moments mm = cv::moments(far->mask, true), mk = cv::moments(k.body_mask, true);
+  ASSERT_GT(mm.m00, 0.0);
+  const cv::Point top_left(cvRound(far->predicted_point.x) + k.crop_offset.x, cvRound(far->predicted_point.y) + k.crop_offset.y);
+  EXPECT_NEAR(mm.m10 / mm.m00, top_left.x + mk.m10 / mk.m00, 1e-9);
+  EXPECT_NEAR(mm.m01 / mm.m00, top_left.y + mk.m01 / mk.m00, 1e-9);
+
+  // Fewer than n_a + 2 records: the head part alone moves the arm-nearest record.
+  sm::VisuomotorMemory few({10, 2, 3});
+  for (int i = 0; i < 4; ++i) few.add(m.record(static_cast<std::size_t>(i)));
+  const auto alone = few.anticipate_compensated(q_h, q_a, J_h, {320, 240});
+  const sm::VisuomotorRecord& a = few.record(*few.nearest_arm(q_a));
+  const Eigen::Vector2d moved = Eigen::Vector2d(a.salient_point.x, a.salient_point.y) + J_h * (q_h - a.head_posture);
+  EXPECT_NEAR(alone->predicted_point.x, moved.x(), 1e-9);
+  EXPECT_NEAR(alone->predicted_point.y, moved.y(), 1e-9);
+
+  constexpr const char* f = "VisuomotorMemory::anticipate_compensated";
+  SM_EXPECT_INVALID((void)m.anticipate_compensated(Eigen::VectorXd(3), q_a, J_h, {320, 240}), f, "q_h_command");
+  SM_EXPECT_INVALID((void)m.anticipate_compensated(q_h, Eigen::VectorXd(2), J_h, {320, 240}), f, "q_a_command");
+  SM_EXPECT_INVALID((void)m.anticipate_compensated(q_h, q_a, Eigen::MatrixXd::Zero(2, 3), {320, 240}), f, "J_x_qh", "2x2", "2x3");
+  Eigen::MatrixXd bad = J_h;
+  bad(1, 0) = std::numeric_limits<double>::quiet_NaN();
+  SM_EXPECT_INVALID((void)m.anticipate_compensated(q_h, q_a, bad, {320, 240}), f, "J_x_qh", "finite");
+  SM_EXPECT_INVALID((void)m.anticipate_compensated(q_h, q_a, J_h, {0, 240}), f, "frame_size");
+  SM_EXPECT_INVALID((void)m.nearest_arm(Eigen::VectorXd(2)), "VisuomotorMemory::nearest_arm", "q_a");
 }

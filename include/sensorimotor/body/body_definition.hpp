@@ -2,6 +2,7 @@
 /// \file
 /// The body-definition step of 000 §III-D: visuomotor correlation decides what to remember.
 
+#include <sensorimotor/body/view_shift_estimator.hpp>
 #include <sensorimotor/correlation/sliding_pearson.hpp>
 #include <sensorimotor/logpolar/log_polar_segmenter.hpp>
 #include <sensorimotor/memory/visuomotor_memory.hpp>
@@ -55,6 +56,9 @@ struct BodyObservation {
 ///   the border of a thin link or at the edge of the view).
 /// - Head motion clears every window (§IV-B: "neglected the motion saliency when the head
 ///   was turning"); storing resumes once N_c still samples have refilled them.
+/// - View shift (learn_view_shift): every sample's gray frame and q_h also feed a
+///   ViewShiftEstimator, which learns the head's image Jacobian J_x_qh from how the view
+///   slides while the head turns (for VisuomotorMemory::anticipate_compensated).
 ///
 /// Units: V_s px/s; V_a, V_h in the units of q per s (rad/s or normalised/s; C(t) does not
 /// depend on them); time s; points px (x right, y down).
@@ -77,6 +81,8 @@ class BodyDefinition {
     double rest_image_speed = 30.0;    ///< faster than this while the arm rests: not the body, px/s (>= 0)
     int min_blob_pixels = 40;          ///< smallest blob stored, px (>= 1)
     double max_blob_error = 0.10;      ///< largest normalised log-polar error stored, [0, 1]
+    bool learn_view_shift = true;      ///< feed view_shift() at every sample
+    ViewShiftEstimator::Params view_shift;  ///< its parameters (head_joints from memory)
     /// \throws InvalidArgument naming the offending field.
     void validate() const;
     /// MotionSaliency::Params with region_hold_frames = 60 and region_gate = 60.
@@ -99,10 +105,13 @@ class BodyDefinition {
   [[nodiscard]] const VisuomotorMemory& memory() const { return memory_; }
   [[nodiscard]] VisuomotorMemory& memory() { return memory_; }
   [[nodiscard]] const MotionSaliency& saliency() const { return saliency_; }
+  /// The head's image shift learned so far (Params::learn_view_shift).
+  [[nodiscard]] const ViewShiftEstimator& view_shift() const { return view_shift_; }
   [[nodiscard]] const BodyObservation& last() const { return last_; }
   [[nodiscard]] const Params& params() const { return params_; }
 
-  /// Forgets frames, windows and candidates (not the memory): the next frame starts afresh.
+  /// Forgets frames, windows and candidates (not the memory nor the view shift learned): the
+  /// next frame starts afresh.
   void reset();
 
  private:
@@ -127,6 +136,7 @@ class BodyDefinition {
   MotionSaliency saliency_;
   LogPolarSegmenter segmenter_;
   VisuomotorMemory memory_;
+  ViewShiftEstimator view_shift_;
   std::vector<Candidate> candidates_;
   std::optional<double> last_sample_;
   std::optional<double> last_record_;

@@ -114,6 +114,11 @@ class VisuomotorMemory {
   [[nodiscard]] std::optional<std::size_t> nearest_posture(const Eigen::VectorXd& q_h,
                                                            const Eigen::VectorXd& q_a) const;
 
+  /// The record whose arm posture is nearest `q_a` (beyond 000: the k of
+  /// anticipate_compensated()); empty when the memory is empty. Allocates nothing.
+  /// \throws InvalidArgument when q_a has the wrong size or a non-finite element.
+  [[nodiscard]] std::optional<std::size_t> nearest_arm(const Eigen::VectorXd& q_a) const;
+
   /// Body attraction, eq. (15): q_a^{m_k} for the head command `q_h_command`; empty when the
   /// memory is empty.
   /// \throws InvalidArgument as nearest_head().
@@ -142,10 +147,28 @@ class VisuomotorMemory {
   /// slope mostly removes the head's part (a shift of the whole view) and much of the arm's.
   /// With fewer than n_h + n_a + 2 records it equals anticipate(). The crop is pasted at X^p.
   /// Allocates (the fit is solved per call; O(N (n_h + n_a)²)).
-  /// 	hrows InvalidArgument as anticipate().
+  /// \throws InvalidArgument as anticipate().
   [[nodiscard]] std::optional<Anticipation> anticipate_linear(const Eigen::VectorXd& q_h_command,
                                                               const Eigen::VectorXd& q_a_command,
                                                               cv::Size frame_size) const;
+
+  /// Body anticipation with the head's image shift known (beyond 000). A head turn moves the
+  /// whole view, X ↦ X + J_x_qh Δq_h, so the body's shape in the image depends on the arm
+  /// alone: the record k nearest the command in arm posture anchors the prediction,
+  ///   k   = argmin_j |q_a^c − q_a^{m_j}|,
+  ///   X^p = X_s^{m_k} + J_x_qh (q_h^c − q_h^{m_k}) + Ĵ_a (q_a^c − q_a^{m_k}),
+  /// where Ĵ_a (2 × n_a) is the least-squares slope of the head-compensated points
+  /// X_s − J_x_qh q_h over the arm postures, X_s − J_x_qh q_h ≈ c + Ĵ_a q_a (minimum norm when
+  /// some joint never varied; Ĵ_a = 0 with fewer than n_a + 2 records). J_x_qh comes from the
+  /// view's own motion (ViewShiftEstimator in the body module). The crop is pasted at X^p.
+  /// Allocates (the fit is solved per call; O(N n_a²)).
+  /// \param J_x_qh 2 × head_joints, px per posture unit, finite.
+  /// \throws InvalidArgument as anticipate(), or when J_x_qh has the wrong shape or a
+  /// non-finite element.
+  [[nodiscard]] std::optional<Anticipation> anticipate_compensated(const Eigen::VectorXd& q_h_command,
+                                                                   const Eigen::VectorXd& q_a_command,
+                                                                   const Eigen::MatrixXd& J_x_qh,
+                                                                   cv::Size frame_size) const;
 
   /// Writes the parameters and every record (oldest first) through cv::FileStorage; the
   /// format follows the extension (.yml/.yaml, .json, .xml, optionally + .gz). Doubles
