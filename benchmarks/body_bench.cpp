@@ -9,6 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
 #include <vector>
 
 namespace sensorimotor::bench {
@@ -93,6 +94,66 @@ const bool registered = [] {
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(r.frames[0].total() * 3));
   });
   add("BM_BodyDefinitionStep_Floor/320x240", [](benchmark::State& state) { memcpy_floor(state, 320 * 240 * 3); });
+
+  // One kept pair of the view-shift estimator (its cost on a head-moving sample): two frames of
+  // the testbed 100 ms apart while the head and the arm move, against cv::phaseCorrelate on
+  // the same pair (one peak, no vote: what a user would write).
+  struct HeadPair {
+    cv::Mat gray[2];
+    Eigen::VectorXd q[2];
+  };
+  const auto head_pair = [] {
+    testbed::DeterministicClock clock;
+    testbed::ArmWorld world(clock, testbed::ArmWorld::Params{});
+    Eigen::VectorXd vh(2), va = Eigen::VectorXd::Zero(3);
+    vh << 0.4, 0.25;
+    va[0] = 0.8;
+    world.head().command_velocities(vh);
+    world.arm().command_velocities(va);
+    HeadPair p;
+    for (int i = 0; i < 2; ++i) {
+      clock.sleep_until(0.5 + 0.1 * i);
+      cv::cvtColor(world.camera().grab()->image, p.gray[i], cv::COLOR_BGR2GRAY);
+      p.q[i] = world.head().positions();
+    }
+    return p;
+  };
+  add("BM_ViewShiftPair/320x240", [head_pair](benchmark::State& state) {
+    const HeadPair p = head_pair();
+    ViewShiftEstimator est(2);
+    est.observe(p.gray[0], p.q[0]);
+    // Output check: the pair is kept and measures the testbed's shift (−400 Δpan, 400 Δtilt).
+    const Eigen::VectorXd dq = p.q[1] - p.q[0];
+    if (!check(state, est.observe(p.gray[1], p.q[1]) && std::hypot(est.last_shift().x + 400 * dq[0], est.last_shift().y - 400 * dq[1]) < 0.5,
+               "ViewShiftEstimator missed the testbed's view shift")) {
+      return;
+    }
+    int i = 0;
+    for (auto _ : state) {
+      est.forget_frame();
+      est.observe(p.gray[i], p.q[i]);
+      benchmark::DoNotOptimize(est.observe(p.gray[1 - i], p.q[1 - i]));
+      i = 1 - i;
+    }
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 2 * 320 * 240);
+  });
+  add("BM_ViewShiftPair_Peer/320x240", [head_pair](benchmark::State& state) {
+    const HeadPair p = head_pair();
+    cv::Mat f[2], window;
+    p.gray[0].convertTo(f[0], CV_32F);
+    p.gray[1].convertTo(f[1], CV_32F);
+    cv::createHanningWindow(window, f[0].size(), CV_32F);
+    if (!check(state, std::abs(cv::phaseCorrelate(f[0], f[1], window).x) > 1.0, "peer: no shift between the frames")) return;
+    int i = 0;
+    for (auto _ : state) {
+      p.gray[i].convertTo(f[0], CV_32F);
+      p.gray[1 - i].convertTo(f[1], CV_32F);
+      benchmark::DoNotOptimize(cv::phaseCorrelate(f[0], f[1], window));
+      i = 1 - i;
+    }
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 2 * 320 * 240);
+  });
+  add("BM_ViewShiftPair_Floor/320x240", [](benchmark::State& state) { memcpy_floor(state, 2 * 320 * 240); });
   return true;
 }();
 

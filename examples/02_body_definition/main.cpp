@@ -138,6 +138,12 @@ Trial run_trial(const Condition& c, std::uint64_t seed, sm::BodyDefinition* keep
   return trial;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
+}
+
 struct Summary {
   double mean = 0.0, sd = 0.0, median = 0.0, body_rate = 0.0;
   int unfilled = 0;
@@ -158,9 +164,7 @@ Summary summarise(const std::vector<Trial>& trials) {
   s.body_rate = records > 0 ? static_cast<double>(body) / static_cast<double>(records) : 0.0;
   std::vector<double> times;
   for (const Trial& t : trials) times.push_back(t.fill_time);
-  std::sort(times.begin(), times.end());
-  const std::size_t n = times.size();
-  s.median = n % 2 == 1 ? times[n / 2] : 0.5 * (times[n / 2 - 1] + times[n / 2]);
+  s.median = median(times);
   return s;
 }
 
@@ -207,8 +211,10 @@ cv::Point2d from_skeleton(const SkeletonPoint& s, const Eigen::VectorXd& head_q,
 }
 
 struct AnticipationResult {
-  std::vector<double> errors;  // px, one per command
-  std::vector<cv::Mat> pairs;  // anticipated above actual, for Fig. 18
+  std::vector<double> errors;         // px, one per command (anticipate_compensated)
+  std::vector<double> eq18_errors;    // px, the same commands by eq. (18)–(20) alone
+  std::vector<double> linear_errors;  // px, by anticipate_linear
+  std::vector<cv::Mat> pairs;         // anticipated above actual, for Fig. 18
 };
 
 AnticipationResult exp3b(std::uint64_t seed, int commands) {
@@ -237,7 +243,6 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
   bp.seed = seed * 31 + 5;
   sm::BiasedBabbling babbling(bp);
   AnticipationResult out;
-  std::vector<double> errors;
   for (int i = 0; i < commands; ++i) {
     const sm::BabblingTarget target = babbling.next([&](const Eigen::VectorXd& head_n) -> std::optional<Eigen::VectorXd> {
       const auto arm = memory.recall_arm(sm::denormalize(head_n, hl, hh));
@@ -255,10 +260,18 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
     world.arm().command_positions(q_a);
     clock.advance(5.0);
     const Eigen::VectorXd reached_h = world.head().positions(), reached_a = world.arm().positions();
-    const sm::VisuomotorRecord& k = memory.record(anticipated->record_index);
-    const SkeletonPoint on_arm = to_skeleton(k.salient_point, k.head_posture, k.arm_posture);
-    const cv::Point2d truth = from_skeleton(on_arm, reached_h, reached_a);
-    errors.push_back(std::hypot(truth.x - anticipated->predicted_point.x, truth.y - anticipated->predicted_point.y));
+    // The error of a prediction: its distance to where its record's point of the arm now is.
+    const auto error = [&](const sm::Anticipation& a, cv::Point2d* truth_out = nullptr) {
+      const sm::VisuomotorRecord& k = memory.record(a.record_index);
+      const SkeletonPoint on_arm = to_skeleton(k.salient_point, k.head_posture, k.arm_posture);
+      const cv::Point2d truth = from_skeleton(on_arm, reached_h, reached_a);
+      if (truth_out != nullptr) *truth_out = truth;
+      return std::hypot(truth.x - a.predicted_point.x, truth.y - a.predicted_point.y);
+    };
+    cv::Point2d truth;
+    out.errors.push_back(error(*anticipated, &truth));
+    out.eq18_errors.push_back(error(*memory.anticipate(q_h, q_a, tb::ArmWorld::kViewSize)));
+    out.linear_errors.push_back(error(*memory.anticipate_linear(q_h, q_a, tb::ArmWorld::kViewSize)));
     if (out.pairs.size() < 6) {
       cv::Mat actual = world.camera().grab()->image.clone();
       cv::Mat predicted = anticipated->image.clone();
@@ -269,7 +282,6 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
       out.pairs.push_back(pair);
     }
   }
-  out.errors = errors;
   return out;
 }
 
@@ -323,17 +335,17 @@ int main(int argc, char** argv) {
   }
 
   // Exp. 3(b): a memory of 100 records per seed, 40 commands each.
-  AnticipationResult anticipation;
-  std::vector<double> errors;
+  AnticipationResult anticipation, all;
   for (int s = 1; s <= trials; ++s) {
     AnticipationResult one = exp3b(static_cast<std::uint64_t>(s), 40);
-    errors.insert(errors.end(), one.errors.begin(), one.errors.end());
+    all.errors.insert(all.errors.end(), one.errors.begin(), one.errors.end());
+    all.eq18_errors.insert(all.eq18_errors.end(), one.eq18_errors.begin(), one.eq18_errors.end());
+    all.linear_errors.insert(all.linear_errors.end(), one.linear_errors.begin(), one.linear_errors.end());
     if (s == 1) anticipation = std::move(one);
   }
-  std::sort(errors.begin(), errors.end());
-  const double median_error = errors.empty() ? 0.0 : 0.5 * (errors[(errors.size() - 1) / 2] + errors[errors.size() / 2]);
-  std::printf("result experiment=exp3b_anticipation median_error_px=%.1f trials=%d commands=%zu\n", median_error, trials,
-              errors.size());
+  std::printf("result experiment=exp3b_anticipation median_error_px=%.1f trials=%d commands=%zu eq18_median_error_px=%.1f "
+              "linear_median_error_px=%.1f\n",
+              median(all.errors), trials, all.errors.size(), median(all.eq18_errors), median(all.linear_errors));
 
   // Figures.
   auto growth_plot = [&](const std::string& file, const std::string& title, const std::vector<std::string>& names) {

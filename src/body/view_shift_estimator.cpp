@@ -84,8 +84,8 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
     for (int y = 0; y < cross_.rows; ++y) {
       auto* row = cross_.ptr<cv::Vec2f>(y);
       for (int x = 0; x < cross_.cols; ++x) {
-        const float m = std::hypot(row[x][0], row[x][1]);
-        row[x] = m > 0.0f ? row[x] / m : cv::Vec2f(0.0f, 0.0f);
+        const float m2 = row[x][0] * row[x][0] + row[x][1] * row[x][1];
+        row[x] = m2 > 0.0f ? row[x] * (1.0f / std::sqrt(m2)) : cv::Vec2f(0.0f, 0.0f);
       }
     }
     cv::idft(cross_, surface_, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
