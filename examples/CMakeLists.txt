@@ -30,3 +30,11 @@ if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_03_object_observation)
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fig9 -P "${CMAKE_CURRENT_SOURCE_DIR}/03_object_observation/check.cmake")
   set_tests_properties(example.03_object_observation_fig9 PROPERTIES LABELS example)
 endif()
+
+# The acceptance of 000 Table III/IV (Exp. 1-3) as a test, from the result lines of 02.
+if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_02_body_definition)
+  add_test(NAME example.02_body_definition_acceptance
+           COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:example_02_body_definition>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/body -P "${CMAKE_CURRENT_SOURCE_DIR}/02_body_definition/check.cmake")
+  set_tests_properties(example.02_body_definition_acceptance PROPERTIES LABELS example TIMEOUT 900)
+endif()
