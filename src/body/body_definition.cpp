@@ -30,6 +30,7 @@ void BodyDefinition::Params::validate() const {
   check::non_negative(rest_image_speed, f, "rest_image_speed");
   check::at_least(min_blob_pixels, 1, f, "min_blob_pixels");
   check::in_range(max_blob_error, 0.0, 1.0, f, "max_blob_error");
+  check::non_negative(border_margin, f, "border_margin");
   if (use_regions && saliency.max_regions < 1) {
     check::fail(f, "saliency.max_regions", "must be >= 1 when use_regions is set", std::to_string(saliency.max_regions));
   }
@@ -173,7 +174,8 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
 
   if (best_c < params_.threshold || v_a < params_.min_arm_speed || moved_at_rest(*best)) return;
   if (last_record_ && stamp - *last_record_ < params_.min_record_interval) return;
-  if (!(best_point.x >= 0.0 && best_point.y >= 0.0 && best_point.x < frame.cols && best_point.y < frame.rows)) return;
+  const double m = params_.border_margin;  // the log-polar cut needs the point's surroundings in view
+  if (!(best_point.x >= m && best_point.y >= m && best_point.x < frame.cols - m && best_point.y < frame.rows - m)) return;
   store(frame, stamp, q_h, q_a, best_point, best_speed, v_a, best_c);
 }
 

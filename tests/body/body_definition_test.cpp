@@ -144,6 +144,32 @@ TEST(BodyDefinition, PaperModeCorrelationMatchesTheNaivePearsonOfTheTrueSpeeds) 
   }
 }
 
+// A light bar moving up and down exactly with the arm's speed is stored in mid-view, and not
+// when its centre is closer to the frame's edge than border_margin (10 px < 20 px).
+TEST(BodyDefinition, StoresNothingAtTheEdgeOfTheView) {
+  const auto stored = [](int centre_x, double margin) {
+    sm::BodyDefinition::Params p;
+    p.memory.head_joints = 1;
+    p.memory.arm_joints = 1;
+    p.border_margin = margin;
+    sm::BodyDefinition body(p);
+    const cv::Mat wall(240, 320, CV_8UC3, cv::Scalar::all(90));
+    const double w = 2.0 * M_PI / 1.3;
+    int n = 0;
+    for (int i = 0; i <= 150; ++i) {
+      const double t = i / 30.0;
+      cv::Mat frame = wall.clone();
+      const int y = static_cast<int>(std::lround(120.0 + 70.0 * std::sin(w * t)));
+      cv::rectangle(frame, cv::Rect(centre_x - 8, y - 20, 16, 40), cv::Scalar(230, 240, 250), cv::FILLED);
+      n += body.observe(frame, t, vec({0.0}), vec({0.5 * std::sin(w * t)})).stored;
+    }
+    return n;
+  };
+  EXPECT_GT(stored(160, 20.0), 0);
+  EXPECT_GT(stored(10, 0.0), 0);
+  EXPECT_EQ(stored(10, 20.0), 0);
+}
+
 TEST(BodyDefinition, RejectsBadInput) {
   sm::BodyDefinition body(params_for_world());
   const cv::Mat frame(240, 320, CV_8UC3, cv::Scalar::all(100));
@@ -163,6 +189,7 @@ TEST(BodyDefinition, RejectsBadInput) {
   SM_EXPECT_INVALID(sm::BodyDefinition(bad([](auto& p) { p.window = 1; })), "BodyDefinition::Params", "window");
   SM_EXPECT_INVALID(sm::BodyDefinition(bad([](auto& p) { p.sampling_interval = 0.0; })), "sampling_interval");
   SM_EXPECT_INVALID(sm::BodyDefinition(bad([](auto& p) { p.max_blob_error = -0.1; })), "max_blob_error");
+  SM_EXPECT_INVALID(sm::BodyDefinition(bad([](auto& p) { p.border_margin = -1.0; })), "border_margin");
   SM_EXPECT_INVALID(sm::BodyDefinition(bad([](auto& p) { p.rest_image_speed = NAN; })), "rest_image_speed");
   SM_EXPECT_INVALID(sm::BodyDefinition(bad([](auto& p) { p.memory.capacity = 0; })), "capacity");
 }

@@ -53,7 +53,9 @@ struct BodyObservation {
 ///   rest_arm_speed is not stored (something else that moves at times with the arm).
 /// - Blob check: a blob with fewer than min_blob_pixels pixels or a normalised log-polar
 ///   error above max_blob_error is not stored (the blob perception failed, e.g. a point on
-///   the border of a thin link or at the edge of the view).
+///   the border of a thin link or at the edge of the view). A point closer than
+///   border_margin to the frame's edge is not cut at all: most of its log-polar rays leave
+///   the frame, and what is left is mostly whatever else is at the edge.
 /// - Head motion clears every window (§IV-B: "neglected the motion saliency when the head
 ///   was turning"); storing resumes once N_c still samples have refilled them.
 /// - View shift (learn_view_shift): every sample's gray frame and q_h also feed a
@@ -81,6 +83,7 @@ class BodyDefinition {
     double rest_image_speed = 30.0;    ///< faster than this while the arm rests: not the body, px/s (>= 0)
     int min_blob_pixels = 40;          ///< smallest blob stored, px (>= 1)
     double max_blob_error = 0.10;      ///< largest normalised log-polar error stored, [0, 1]
+    double border_margin = 20.0;       ///< no record for a point closer than this to the frame's edge, px (>= 0)
     bool learn_view_shift = true;      ///< feed view_shift() at every sample
     ViewShiftEstimator::Params view_shift;  ///< its parameters (head_joints from memory)
     /// \throws InvalidArgument naming the offending field.
