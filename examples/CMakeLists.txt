@@ -36,5 +36,6 @@ if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_02_body_definition)
   add_test(NAME example.02_body_definition_acceptance
            COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:example_02_body_definition>
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/body -P "${CMAKE_CURRENT_SOURCE_DIR}/02_body_definition/check.cmake")
-  set_tests_properties(example.02_body_definition_acceptance PROPERTIES LABELS example TIMEOUT 900)
+  # 25 s in release, 8 min under ASan: the debug and asan test presets leave it out (label).
+  set_tests_properties(example.02_body_definition_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 900)
 endif()
