@@ -219,4 +219,11 @@ TEST(BodyDefinition, LearnsTheHeadViewShiftWhileItWorks) {
   truth << -400.0, 0.0, 0.0, 400.0;
   EXPECT_LT((*learned.jacobian() - truth).cwiseAbs().maxCoeff(), 4.0) << *learned.jacobian();
   EXPECT_EQ(run(false).pairs(), 0u);
+
+  // Frames too small to correlate are still observed; they teach the view shift nothing.
+  sm::BodyDefinition tiny(params_for_world());
+  for (int i = 0; i < 10; ++i) {
+    (void)tiny.observe(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(20.0 * i)), 0.05 * i, vec({0.1 * i, 0.0}), vec({0.0, 0.0, 0.0}));
+  }
+  EXPECT_EQ(tiny.view_shift().pairs(), 0u);
 }

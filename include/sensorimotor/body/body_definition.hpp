@@ -60,7 +60,8 @@ struct BodyObservation {
 ///   was turning"); storing resumes once N_c still samples have refilled them.
 /// - View shift (learn_view_shift): every sample's gray frame and q_h also feed a
 ///   ViewShiftEstimator, which learns the head's image Jacobian J_x_qh from how the view
-///   slides while the head turns (for VisuomotorMemory::anticipate_compensated).
+///   slides while the head turns (for VisuomotorMemory::anticipate_compensated); frames under
+///   8×8 px after its downscale teach it nothing.
 ///
 /// Units: V_s px/s; V_a, V_h in the units of q per s (rad/s or normalised/s; C(t) does not
 /// depend on them); time s; points px (x right, y down).
