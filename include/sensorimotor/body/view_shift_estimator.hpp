@@ -33,7 +33,9 @@ namespace sensorimotor {
 /// kept and every direction of the head moved: λ_min(Σ Δq_h Δq_hᵀ) ≥ min_step².
 ///
 /// The model ignores parallax and lens distortion; it is exact for a view that slides over a
-/// planar scene (the testbed). Cost per kept pair: three DFTs of the reduced frame.
+/// planar scene (the testbed). Cost per kept pair: three DFTs of the reduced frame (1.6 ms
+/// at 320×240, BM_ViewShiftPair). downscale = 1 by default: on the testbed with the arm moving,
+/// 2 or 4 left J_x_qh 6–10 % off (the arm's peak is no longer told apart), 1 within 0.2 %.
 /// Units: s px of the full frame; Δq_h posture units (rad on the testbed).
 class ViewShiftEstimator {
  public:
