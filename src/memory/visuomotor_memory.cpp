@@ -54,6 +54,12 @@ void check_posture(const Eigen::VectorXd& q, Eigen::Index n, const char* functio
   check::finite(q, function, argument);
 }
 
+void check_frame_size(cv::Size frame_size, const char* function) {
+  if (frame_size.width <= 0 || frame_size.height <= 0) {
+    check::fail(function, "frame_size", "must be positive", check::to_text(frame_size));
+  }
+}
+
 void check_record(const VisuomotorRecord& r, const VisuomotorMemory::Params& p, const char* function,
                   const std::string& prefix) {
   const auto arg = [&prefix](const char* field) { return prefix + field; };
@@ -242,18 +248,25 @@ const VisuomotorRecord& VisuomotorMemory::record(std::size_t i) const {
   return slots_[physical(i)];
 }
 
-std::optional<std::size_t> VisuomotorMemory::nearest_head(const Eigen::VectorXd& q_h) const {
-  check_posture(q_h, params_.head_joints, "VisuomotorMemory::nearest_head", "q_h");
-  if (size_ == 0) return std::nullopt;
+std::size_t VisuomotorMemory::nearest_slot(const JointMajor& first, const double* q_first, const JointMajor* second,
+                                           const double* q_second) const {
   const std::size_t start = full() ? next_ : 0;
   double best = std::numeric_limits<double>::infinity();
   std::size_t best_slot = start;
   // Oldest to newest: [start, end of the filled part) then [0, start).
   const std::size_t stride = params_.capacity;
-  scan(heads_.data(), params_.head_joints, q_h.data(), nullptr, 0, nullptr, stride, start,
+  const double* packed_second = second != nullptr ? second->data() : nullptr;
+  const Eigen::Index rows_second = second != nullptr ? second->rows() : 0;
+  scan(first.data(), first.rows(), q_first, packed_second, rows_second, q_second, stride, start,
        full() ? params_.capacity : size_, best, best_slot);
-  scan(heads_.data(), params_.head_joints, q_h.data(), nullptr, 0, nullptr, stride, 0, start, best, best_slot);
+  scan(first.data(), first.rows(), q_first, packed_second, rows_second, q_second, stride, 0, start, best, best_slot);
   return logical(best_slot);
+}
+
+std::optional<std::size_t> VisuomotorMemory::nearest_head(const Eigen::VectorXd& q_h) const {
+  check_posture(q_h, params_.head_joints, "VisuomotorMemory::nearest_head", "q_h");
+  if (size_ == 0) return std::nullopt;
+  return nearest_slot(heads_, q_h.data(), nullptr, nullptr);
 }
 
 std::optional<std::size_t> VisuomotorMemory::nearest_posture(const Eigen::VectorXd& q_h,
@@ -261,28 +274,13 @@ std::optional<std::size_t> VisuomotorMemory::nearest_posture(const Eigen::Vector
   check_posture(q_h, params_.head_joints, "VisuomotorMemory::nearest_posture", "q_h");
   check_posture(q_a, params_.arm_joints, "VisuomotorMemory::nearest_posture", "q_a");
   if (size_ == 0) return std::nullopt;
-  const std::size_t start = full() ? next_ : 0;
-  double best = std::numeric_limits<double>::infinity();
-  std::size_t best_slot = start;
-  const std::size_t stride = params_.capacity;
-  scan(heads_.data(), params_.head_joints, q_h.data(), arms_.data(), params_.arm_joints, q_a.data(), stride, start,
-       full() ? params_.capacity : size_, best, best_slot);
-  scan(heads_.data(), params_.head_joints, q_h.data(), arms_.data(), params_.arm_joints, q_a.data(), stride, 0, start,
-       best, best_slot);
-  return logical(best_slot);
+  return nearest_slot(heads_, q_h.data(), &arms_, q_a.data());
 }
 
 std::optional<std::size_t> VisuomotorMemory::nearest_arm(const Eigen::VectorXd& q_a) const {
   check_posture(q_a, params_.arm_joints, "VisuomotorMemory::nearest_arm", "q_a");
   if (size_ == 0) return std::nullopt;
-  const std::size_t start = full() ? next_ : 0;
-  double best = std::numeric_limits<double>::infinity();
-  std::size_t best_slot = start;
-  const std::size_t stride = params_.capacity;
-  scan(arms_.data(), params_.arm_joints, q_a.data(), nullptr, 0, nullptr, stride, start, full() ? params_.capacity : size_,
-       best, best_slot);
-  scan(arms_.data(), params_.arm_joints, q_a.data(), nullptr, 0, nullptr, stride, 0, start, best, best_slot);
-  return logical(best_slot);
+  return nearest_slot(arms_, q_a.data(), nullptr, nullptr);
 }
 
 std::optional<Eigen::VectorXd> VisuomotorMemory::recall_arm(const Eigen::VectorXd& q_h_command) const {
@@ -297,13 +295,11 @@ bool VisuomotorMemory::anticipate(const Eigen::VectorXd& q_h_command, const Eige
   constexpr const char* function = "VisuomotorMemory::anticipate";
   check_posture(q_h_command, params_.head_joints, function, "q_h_command");
   check_posture(q_a_command, params_.arm_joints, function, "q_a_command");
-  if (frame_size.width <= 0 || frame_size.height <= 0) {
-    check::fail(function, "frame_size", "must be positive", check::to_text(frame_size));
-  }
-  const std::optional<std::size_t> k = nearest_posture(q_h_command, q_a_command);  // eq. (19)-(20)
-  if (!k) return false;
-  out.record_index = *k;
-  paste(slots_[physical(*k)], slots_[physical(*k)].salient_point, frame_size, out);  // eq. (18)
+  check_frame_size(frame_size, function);
+  if (size_ == 0) return false;
+  out.record_index = nearest_slot(heads_, q_h_command.data(), &arms_, q_a_command.data());  // eq. (19)-(20)
+  const VisuomotorRecord& k = slots_[physical(out.record_index)];
+  paste(k, k.salient_point, frame_size, out);  // eq. (18)
   return true;
 }
 
@@ -324,29 +320,34 @@ void VisuomotorMemory::paste(const VisuomotorRecord& r, cv::Point2d at, cv::Size
   }
 }
 
+Eigen::MatrixXd VisuomotorMemory::posture_slope(const Eigen::MatrixXd* J_x_qh) const {
+  const Eigen::Index nh = J_x_qh != nullptr ? 0 : params_.head_joints, na = params_.arm_joints;
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(size_), 1 + nh + na);
+  Eigen::MatrixXd Y(static_cast<Eigen::Index>(size_), 2);
+  for (std::size_t i = 0; i < size_; ++i) {
+    const VisuomotorRecord& r = slots_[physical(i)];
+    const Eigen::Index row = static_cast<Eigen::Index>(i);
+    Eigen::Vector2d x(r.salient_point.x, r.salient_point.y);
+    if (J_x_qh != nullptr) x -= *J_x_qh * r.head_posture;
+    A(row, 0) = 1.0;
+    if (nh > 0) A.block(row, 1, 1, nh) = r.head_posture.transpose();
+    A.block(row, 1 + nh, 1, na) = r.arm_posture.transpose();
+    Y.row(row) = x.transpose();
+  }
+  // Least squares, minimum norm when rank deficient; row 0 of the solution is c.
+  return A.completeOrthogonalDecomposition().solve(Y).bottomRows(nh + na).transpose();
+}
+
 std::optional<Anticipation> VisuomotorMemory::anticipate_linear(const Eigen::VectorXd& q_h_command,
                                                                 const Eigen::VectorXd& q_a_command,
                                                                 cv::Size frame_size) const {
   std::optional<Anticipation> out = anticipate(q_h_command, q_a_command, frame_size);  // checks the input
   const Eigen::Index nh = params_.head_joints, na = params_.arm_joints, n = nh + na;
   if (!out || static_cast<Eigen::Index>(size_) < n + 2) return out;
-  // X_s ≈ c + Ĵ q over every record, least squares (minimum norm when rank deficient).
-  Eigen::MatrixXd A(static_cast<Eigen::Index>(size_), n + 1);
-  Eigen::MatrixXd Y(static_cast<Eigen::Index>(size_), 2);
-  for (std::size_t i = 0; i < size_; ++i) {
-    const VisuomotorRecord& r = slots_[physical(i)];
-    const Eigen::Index row = static_cast<Eigen::Index>(i);
-    A(row, 0) = 1.0;
-    A.block(row, 1, 1, nh) = r.head_posture.transpose();
-    A.block(row, 1 + nh, 1, na) = r.arm_posture.transpose();
-    Y(row, 0) = r.salient_point.x;
-    Y(row, 1) = r.salient_point.y;
-  }
-  const Eigen::MatrixXd beta = A.completeOrthogonalDecomposition().solve(Y);  // (n + 1) × 2
   const VisuomotorRecord& k = slots_[physical(out->record_index)];
   Eigen::VectorXd dq(n);
   dq << q_h_command - k.head_posture, q_a_command - k.arm_posture;
-  const Eigen::Vector2d shift = beta.bottomRows(n).transpose() * dq;
+  const Eigen::Vector2d shift = posture_slope(nullptr) * dq;  // Ĵ of X_s ≈ c + Ĵ [q_h, q_a]
   paste(k, k.salient_point + cv::Point2d(shift.x(), shift.y()), frame_size, *out);
   return out;
 }
@@ -360,31 +361,15 @@ std::optional<Anticipation> VisuomotorMemory::anticipate_compensated(const Eigen
   check_posture(q_a_command, params_.arm_joints, function, "q_a_command");
   check::matrix_size(J_x_qh, 2, params_.head_joints, function, "J_x_qh");
   check::finite(J_x_qh, function, "J_x_qh");
-  if (frame_size.width <= 0 || frame_size.height <= 0) {
-    check::fail(function, "frame_size", "must be positive", check::to_text(frame_size));
-  }
-  const std::optional<std::size_t> k = nearest_arm(q_a_command);
-  if (!k) return std::nullopt;
-  const Eigen::Index na = params_.arm_joints;
-  const VisuomotorRecord& anchor = slots_[physical(*k)];
-  Eigen::Vector2d shift = J_x_qh * (q_h_command - anchor.head_posture);
-  if (static_cast<Eigen::Index>(size_) >= na + 2) {
-    // X_s − J_x_qh q_h ≈ c + Ĵ_a q_a over every record, least squares (minimum norm).
-    Eigen::MatrixXd A(static_cast<Eigen::Index>(size_), na + 1);
-    Eigen::MatrixXd Y(static_cast<Eigen::Index>(size_), 2);
-    for (std::size_t i = 0; i < size_; ++i) {
-      const VisuomotorRecord& r = slots_[physical(i)];
-      const Eigen::Index row = static_cast<Eigen::Index>(i);
-      const Eigen::Vector2d compensated = Eigen::Vector2d(r.salient_point.x, r.salient_point.y) - J_x_qh * r.head_posture;
-      A(row, 0) = 1.0;
-      A.block(row, 1, 1, na) = r.arm_posture.transpose();
-      Y.row(row) = compensated.transpose();
-    }
-    const Eigen::MatrixXd beta = A.completeOrthogonalDecomposition().solve(Y);  // (n_a + 1) × 2
-    shift += beta.bottomRows(na).transpose() * (q_a_command - anchor.arm_posture);
-  }
+  check_frame_size(frame_size, function);
+  if (size_ == 0) return std::nullopt;
   Anticipation out;
-  out.record_index = *k;
+  out.record_index = nearest_slot(arms_, q_a_command.data(), nullptr, nullptr);
+  const VisuomotorRecord& anchor = slots_[physical(out.record_index)];
+  Eigen::Vector2d shift = J_x_qh * (q_h_command - anchor.head_posture);
+  if (static_cast<Eigen::Index>(size_) >= params_.arm_joints + 2) {
+    shift += posture_slope(&J_x_qh) * (q_a_command - anchor.arm_posture);  // Ĵ_a of X_s − J_x_qh q_h ≈ c + Ĵ_a q_a
+  }
   paste(anchor, anchor.salient_point + cv::Point2d(shift.x(), shift.y()), frame_size, out);
   return out;
 }

@@ -192,6 +192,13 @@ class VisuomotorMemory {
   using JointMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   JointMajor heads_;  // head_joints x capacity, row = joint over all slots (contiguous), column = slot
   JointMajor arms_;   // arm_joints x capacity
+  // Logical index of the record nearest q over the rows of `first` (and of `second` when not
+  // null), the newest of equals; the memory must not be empty. No allocation.
+  [[nodiscard]] std::size_t nearest_slot(const JointMajor& first, const double* q_first, const JointMajor* second,
+                                         const double* q_second) const;
+  // Ĵ of (X_s − J_x_qh q_h) ≈ c + Ĵ q over every record: q = [q_h, q_a] and no compensation
+  // when J_x_qh is null (2 × (n_h + n_a)), q = q_a otherwise (2 × n_a).
+  [[nodiscard]] Eigen::MatrixXd posture_slope(const Eigen::MatrixXd* J_x_qh) const;
   std::vector<VisuomotorRecord> slots_;
   std::vector<cv::Mat> image_buffers_, mask_buffers_;  // per slot, grow only
   std::size_t size_ = 0;
