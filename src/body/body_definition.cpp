@@ -112,9 +112,8 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
   last_.head_moving = v_h > params_.head_still_speed;
   last_.correlation.reset();
   last_.region_id.reset();
-  // Frames too small to correlate (under 8×8 px after the downscale) teach nothing.
-  const int smallest = 8 * params_.view_shift.downscale;
-  if (params_.learn_view_shift && frame.cols >= smallest && frame.rows >= smallest) view_shift_.observe(saliency_.gray(), q_h);
+  // Frames too small to correlate teach nothing.
+  if (params_.learn_view_shift && view_shift_.fits(frame.size())) view_shift_.observe(saliency_.gray(), q_h);
 
   if (last_.head_moving) {  // 000 §IV-B: the visual motion is not the arm's while the head turns
     for (Candidate& c : candidates_) {

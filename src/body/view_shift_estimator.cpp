@@ -56,8 +56,7 @@ ViewShiftEstimator::ViewShiftEstimator(Eigen::Index head_joints, const Params& p
 bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h) {
   constexpr const char* f = "ViewShiftEstimator::observe";
   check::image_type(gray, CV_8UC1, f, "gray");
-  const cv::Size reduced(gray.cols / params_.downscale, gray.rows / params_.downscale);
-  if (reduced.width < 8 || reduced.height < 8) {
+  if (!fits(gray.size())) {
     check::fail(f, "gray", "must be at least 8x8 px after a downscale by " + std::to_string(params_.downscale),
                 check::to_text(gray.size()));
   }
@@ -68,12 +67,12 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
   bool kept = false;
   const Eigen::VectorXd dq = q_h - previous_q_;
   if (has_previous_ && dq.norm() >= params_.min_step) {
-    const cv::Mat* frames[2] = {&previous_, &gray};
+    const cv::Size reduced(gray.cols / params_.downscale, gray.rows / params_.downscale);
     const cv::Mat* bytes[2] = {&previous_, &gray};
     if (window_.size() != reduced) cv::createHanningWindow(window_, reduced, CV_32F);
     for (int i = 0; i < 2; ++i) {
       if (params_.downscale > 1) {
-        cv::resize(*frames[i], small_[i], reduced, 0.0, 0.0, cv::INTER_AREA);
+        cv::resize(*bytes[i], small_[i], reduced, 0.0, 0.0, cv::INTER_AREA);
         bytes[i] = &small_[i];
       }
       bytes[i]->convertTo(float_[i], CV_32F);
@@ -89,24 +88,23 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
       }
     }
     cv::idft(cross_, surface_, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
-    cv::Mat search = surface_.clone();
+    surface_.copyTo(search_);
     const int W = surface_.cols, H = surface_.rows;
     const auto at = [&](int x, int y) { return static_cast<double>(surface_.at<float>((y + H) % H, (x + W) % W)); };
     double best = -1.0;
     cv::Point2d best_shift;
-    cv::Mat scratch;
     for (int k = 0; k < params_.peaks; ++k) {
       double top = 0.0;
       cv::Point p;
-      cv::minMaxLoc(search, nullptr, &top, nullptr, &p);
+      cv::minMaxLoc(search_, nullptr, &top, nullptr, &p);
       if (!std::isfinite(top) || top <= 0.0) break;
       for (int dy = -2; dy <= 2; ++dy) {
         for (int dx = -2; dx <= 2; ++dx) {
-          search.at<float>((p.y + dy + H) % H, (p.x + dx + W) % W) = -std::numeric_limits<float>::infinity();
+          search_.at<float>((p.y + dy + H) % H, (p.x + dx + W) % W) = -std::numeric_limits<float>::infinity();
         }
       }
       const cv::Point wrapped(p.x > W / 2 ? p.x - W : p.x, p.y > H / 2 ? p.y - H : p.y);
-      const double fit = agreement(*bytes[0], *bytes[1], wrapped, params_.match_tolerance, scratch);
+      const double fit = agreement(*bytes[0], *bytes[1], wrapped, params_.match_tolerance, scratch_);
       if (fit > best) {
         best = fit;
         best_shift = cv::Point2d(wrapped.x + subpixel(at(p.x - 1, p.y), at(p.x, p.y), at(p.x + 1, p.y)),
@@ -128,6 +126,10 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
   previous_q_ = q_h;
   has_previous_ = true;
   return kept;
+}
+
+bool ViewShiftEstimator::fits(cv::Size size) const {
+  return size.width / params_.downscale >= 8 && size.height / params_.downscale >= 8;
 }
 
 std::optional<Eigen::MatrixXd> ViewShiftEstimator::jacobian() const {

@@ -64,6 +64,9 @@ class ViewShiftEstimator {
   /// \throws InvalidArgument on a bad image, a size change, or a bad posture.
   bool observe(const cv::Mat& gray, const Eigen::VectorXd& q_h);
 
+  /// Whether frames of `size` can be correlated: at least 8×8 px after the downscale.
+  [[nodiscard]] bool fits(cv::Size size) const;
+
   /// J_x_qh, 2 × head_joints, px per posture unit; empty until enough pairs (see the class).
   [[nodiscard]] std::optional<Eigen::MatrixXd> jacobian() const;
 
@@ -86,7 +89,7 @@ class ViewShiftEstimator {
   cv::Mat previous_;  // last frame, full size, CV_8UC1
   Eigen::VectorXd previous_q_;
   bool has_previous_ = false;
-  cv::Mat small_[2], float_[2], window_, spectrum_[2], cross_, surface_;
+  cv::Mat small_[2], float_[2], window_, spectrum_[2], cross_, surface_, search_, scratch_;
   Eigen::MatrixXd sum_sq_;  // Σ s Δqᵀ, 2 × n_h
   Eigen::MatrixXd sum_qq_;  // Σ Δq Δqᵀ, n_h × n_h
   std::size_t pairs_ = 0;
