@@ -20,6 +20,8 @@ option(SENSORIMOTOR_BUILD_BENCHMARKS "Build the Google Benchmark binary sensorim
 option(SENSORIMOTOR_BUILD_EXAMPLES "Build the example programs and the testbed" ${SENSORIMOTOR_IS_TOP_LEVEL})
 option(SENSORIMOTOR_BUILD_DOCS "Add the 'docs' target (needs doxygen)" ${SENSORIMOTOR_IS_TOP_LEVEL})
 option(SENSORIMOTOR_INSTALL "Generate the install and export rules" ${SENSORIMOTOR_IS_TOP_LEVEL})
+# Off unless asked for (the fuzz preset): the libFuzzer targets need clang and its fuzzer runtime.
+option(SENSORIMOTOR_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(sensorimotorDependencies)
@@ -53,6 +55,10 @@ endif()
 if(SENSORIMOTOR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(SENSORIMOTOR_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(SENSORIMOTOR_BUILD_BENCHMARKS)

@@ -19,5 +19,9 @@ if(SENSORIMOTOR_BUILD_TESTS)
   add_test(NAME bench.outputs_checked
            COMMAND sensorimotor_bench --benchmark_min_time=0 --benchmark_repetitions=1
                    --benchmark_report_aggregates_only=false)
-  set_tests_properties(bench.outputs_checked PROPERTIES LABELS bench)
+  # --benchmark_format=json on stdout and --benchmark_out=FILE work as Google Benchmark documents.
+  add_test(NAME bench.formats
+           COMMAND "${CMAKE_COMMAND}" -DBENCH=$<TARGET_FILE:sensorimotor_bench>
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/formats -P "${CMAKE_CURRENT_SOURCE_DIR}/check_formats.cmake")
+  set_tests_properties(bench.outputs_checked bench.formats PROPERTIES LABELS bench)
 endif()

@@ -1,6 +1,10 @@
 // sensorimotor_bench: every benchmarks/*_bench.cpp in one binary, OpenCV on one thread, and
 // at the end a table pairing each kernel with its OpenCV peer and its memcpy floor.
 //
+// Google Benchmark's flags work unchanged: --benchmark_format=json|csv prints that format on
+// stdout (the table then goes to stderr), --benchmark_out=FILE --benchmark_out_format=… writes
+// the file as usual.
+//
 // Defaults (each overridable on the command line): 5 repetitions reported as aggregates,
 // 0.1 s minimum time per repetition. The table uses the median wall time of the repetitions.
 #include <benchmark/benchmark.h>
@@ -9,7 +13,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <iostream>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,11 +34,18 @@ double median(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// Console output as usual, plus the ratio table in Finalize().
-class RatioTableReporter final : public benchmark::ConsoleReporter {
+// The display reporter Google Benchmark would use for --benchmark_format (console, json or
+// csv), wrapped so that every run is also collected for the ratio table. The table goes to
+// stdout after the console output, or to stderr with json/csv so that stdout stays exactly
+// the chosen format for the tools that parse it.
+class RatioTableReporter final : public benchmark::BenchmarkReporter {
  public:
+  RatioTableReporter(benchmark::BenchmarkReporter* display, std::ostream& table) : display_(display), table_(table) {}
+
+  bool ReportContext(const Context& context) override { return display_->ReportContext(context); }
+
   void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
+    display_->ReportRuns(runs);
     for (const Run& run : runs) {
       const std::string& name = run.run_name.function_name;
       if (entries_.count(name) == 0) order_.push_back(name);
@@ -51,7 +64,7 @@ class RatioTableReporter final : public benchmark::ConsoleReporter {
   }
 
   void Finalize() override {
-    ConsoleReporter::Finalize();
+    display_->Finalize();
     struct Row {
       const Entry* ours = nullptr;
       const Entry* peer = nullptr;
@@ -84,28 +97,34 @@ class RatioTableReporter final : public benchmark::ConsoleReporter {
       }
       *slot = &entry;
     }
-    std::printf("\nsensorimotor ratio table (median wall time per call; peer = nearest OpenCV path, floor = memcpy of the input)\n");
-    std::printf("%-28s %-12s %12s %12s %10s %10s\n", "kernel", "size", "ours_us", "peer_us", "ours/peer", "ours/floor");
+    print("\nsensorimotor ratio table (median wall time per call; peer = nearest OpenCV path, floor = memcpy of the input)\n");
+    print("%-28s %-12s %12s %12s %10s %10s\n", "kernel", "size", "ours_us", "peer_us", "ours/peer", "ours/floor");
     for (const auto& [key, row] : rows) {
       if (row.ours == nullptr) continue;
       const double ours = value(row.ours);
       const double peer = value(row.peer);
       const double floor = value(row.floor);
-      std::printf("%-28s %-12s %12s %12s %10s %10s\n", key.first.c_str(), key.second.c_str(), micro(ours).c_str(),
+      print("%-28s %-12s %12s %12s %10s %10s\n", key.first.c_str(), key.second.c_str(), micro(ours).c_str(),
                   micro(peer).c_str(), ratio(ours, peer).c_str(), ratio(ours, floor).c_str());
     }
     for (const auto& [name, entry] : entries_) {
       if (!entry.error.empty()) {
-        std::printf("ERROR %s: %s\n", name.c_str(), entry.error.c_str());
+        print("ERROR %s: %s\n", name.c_str(), entry.error.c_str());
         failed_ = true;
       }
     }
-    std::fflush(stdout);
+    table_.flush();
   }
 
   [[nodiscard]] bool failed() const { return failed_; }
 
  private:
+  template <typename... Args>
+  void print(const char* format, Args... args) {
+    char line[256];
+    std::snprintf(line, sizeof line, format, args...);
+    table_ << line;
+  }
   static bool ends_with(const std::string& s, const char* suffix) {
     const std::size_t n = std::strlen(suffix);
     return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
@@ -133,6 +152,8 @@ class RatioTableReporter final : public benchmark::ConsoleReporter {
     return buf;
   }
 
+  std::unique_ptr<benchmark::BenchmarkReporter> display_;
+  std::ostream& table_;
   std::map<std::string, Entry> entries_;
   std::vector<std::string> order_;
   bool failed_ = false;
@@ -143,6 +164,16 @@ bool has_flag(int argc, char** argv, const char* flag) {
     if (std::strncmp(argv[i], flag, std::strlen(flag)) == 0) return true;
   }
   return false;
+}
+
+// The display format asked for (the last --benchmark_format=…), "console" by default.
+std::string display_format(int argc, char** argv) {
+  std::string format = "console";
+  const char* flag = "--benchmark_format=";
+  for (int i = 1; i < argc; ++i) {
+    if (std::strncmp(argv[i], flag, std::strlen(flag)) == 0) format = argv[i] + std::strlen(flag);
+  }
+  return format;
 }
 
 }  // namespace
@@ -164,7 +195,9 @@ int main(int argc, char** argv) {
 
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
-  RatioTableReporter reporter;
+  // After Initialize(), which has read --benchmark_format and the colour flags.
+  RatioTableReporter reporter(benchmark::CreateDefaultDisplayReporter(),
+                              display_format(argc, argv) == "console" ? std::cout : std::cerr);
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
   return reporter.failed() ? 1 : 0;

@@ -127,10 +127,10 @@ const bool registered = [] {
         [](benchmark::State& state) { run_peer(state, vtest_frames(kVtestFrames)); });
     add("BM_MotionSaliency_Floor/vtest", [size](benchmark::State& state) { run_floor(state, size); });
   } else {
-    std::printf("saliency: vtest benchmarks not registered (%s not found or not decodable)\n", vtest_path().c_str());
+    std::fprintf(stderr, "saliency: vtest benchmarks not registered (%s not found or not decodable)\n", vtest_path().c_str());
   }
 #else
-  std::printf("saliency: vtest benchmarks not registered (sensorimotor_bench built without opencv_videoio)\n");
+  std::fprintf(stderr, "saliency: vtest benchmarks not registered (sensorimotor_bench built without opencv_videoio)\n");
 #endif
   return true;
 }();
