@@ -36,11 +36,11 @@ target_compile_features(sensorimotor INTERFACE cxx_std_17)
 sensorimotor_add_module(core SOURCES src/core/image.cpp)
 sensorimotor_add_module(robot DEPENDS core)
 sensorimotor_add_module(saliency SOURCES src/saliency/motion_saliency.cpp src/saliency/motion_kernel.cpp src/saliency/motion_kernel_baseline.cpp src/saliency/motion_kernel_avx2.cpp src/saliency/motion_kernel_avx512.cpp DEPENDS core)
-sensorimotor_add_module(logpolar SOURCES src/logpolar/log_polar_segmenter.cpp src/logpolar/opponent.cpp src/logpolar/two_level_split.cpp src/logpolar/split_kernel.cpp src/logpolar/split_kernel_baseline.cpp src/logpolar/split_kernel_avx2.cpp src/logpolar/split_kernel_avx512.cpp DEPENDS core)
+sensorimotor_add_module(logpolar SOURCES src/logpolar/log_polar_segmenter.cpp src/logpolar/split_kernel.cpp src/logpolar/split_kernel_baseline.cpp src/logpolar/split_kernel_avx2.cpp src/logpolar/split_kernel_avx512.cpp DEPENDS core)
 sensorimotor_add_module(correlation DEPENDS core)
 sensorimotor_add_module(memory SOURCES src/memory/visuomotor_memory.cpp DEPENDS core)
 sensorimotor_add_module(motor DEPENDS core)
-sensorimotor_add_module(servo SOURCES src/servo/image_jacobian.cpp src/servo/joint_limits.cpp src/servo/task_solver.cpp src/servo/view_angles.cpp src/servo/view_controller.cpp DEPENDS core)
+sensorimotor_add_module(servo DEPENDS core)
 
 # Loops: compose modules and talk to the robot only through the robot interfaces.
 sensorimotor_add_module(body SOURCES src/body/body_definition.cpp src/body/motor_pattern.cpp src/body/body_explorer.cpp

@@ -1,7 +1,6 @@
-#include "two_level_split_impl.hpp"
-
 #include <sensorimotor/core/validate.hpp>
 #include <sensorimotor/logpolar/log_polar_segmenter.hpp>
+#include <sensorimotor/logpolar/two_level_split.hpp>
 
 #include <opencv2/core/hal/intrin.hpp>
 

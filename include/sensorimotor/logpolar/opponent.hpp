@@ -2,11 +2,14 @@
 /// \file
 /// The colour-opponent and intensity channels of 000 §III-A (Fig. 5).
 
+#include <sensorimotor/core/validate.hpp>
+
 #include <opencv2/core.hpp>
 
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 namespace sensorimotor {
 
@@ -17,7 +20,7 @@ enum class OpponentChannel { R = 0, G = 1, B = 2, Y = 3, I = 4 };
 inline constexpr int kOpponentChannels = 5;
 
 /// "R", "G", "B", "Y" or "I".
-[[nodiscard]] const char* to_string(OpponentChannel channel);
+[[nodiscard]] inline const char* to_string(OpponentChannel channel);
 
 /// Channel values of one colour, indexed by OpponentChannel.
 using OpponentValues = std::array<float, kOpponentChannels>;
@@ -43,11 +46,52 @@ namespace detail {
 /// Itti, Koch and Niebur, which these formulas are): a colour then excites only its own
 /// channel, e.g. yellow raises Y (and R, G by half) but no longer drives B negative.
 /// \throws InvalidArgument when r, g or b is not finite.
-[[nodiscard]] OpponentValues opponent(float r, float g, float b, bool rectify = true);
+[[nodiscard]] inline OpponentValues opponent(float r, float g, float b, bool rectify = true);
 
 /// The channels of every pixel of a BGR image: five CV_32FC1 images of its size, indexed by
 /// OpponentChannel (each reallocated only when needed).
 /// \throws InvalidArgument when `bgr` is empty or not CV_8UC3.
-void opponent_channels(const cv::Mat& bgr, std::array<cv::Mat, kOpponentChannels>& channels, bool rectify = true);
+inline void opponent_channels(const cv::Mat& bgr, std::array<cv::Mat, kOpponentChannels>& channels,
+                              bool rectify = true);
+
+// ---- implementation ----
+
+inline const char* to_string(OpponentChannel channel) {
+  switch (channel) {
+    case OpponentChannel::R:
+      return "R";
+    case OpponentChannel::G:
+      return "G";
+    case OpponentChannel::B:
+      return "B";
+    case OpponentChannel::Y:
+      return "Y";
+    case OpponentChannel::I:
+      return "I";
+  }
+  return "?";
+}
+
+// 000 §III-A, Fig. 5.
+inline OpponentValues opponent(float r, float g, float b, bool rectify) {
+  check::finite(r, "opponent", "r");
+  check::finite(g, "opponent", "g");
+  check::finite(b, "opponent", "b");
+  return detail::opponent_unchecked(r, g, b, rectify);
+}
+
+inline void opponent_channels(const cv::Mat& bgr, std::array<cv::Mat, kOpponentChannels>& channels, bool rectify) {
+  check::image_type(bgr, CV_8UC3, "opponent_channels", "bgr");
+  for (cv::Mat& c : channels) c.create(bgr.size(), CV_32FC1);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
+    float* out[kOpponentChannels];
+    for (int c = 0; c < kOpponentChannels; ++c) out[c] = channels[static_cast<std::size_t>(c)].ptr<float>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      const OpponentValues v = detail::opponent_unchecked(p[3 * x + 2], p[3 * x + 1], p[3 * x], rectify);
+      for (int c = 0; c < kOpponentChannels; ++c) out[c][x] = v[static_cast<std::size_t>(c)];
+    }
+  }
+}
 
 }  // namespace sensorimotor

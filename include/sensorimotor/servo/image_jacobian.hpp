@@ -2,9 +2,14 @@
 /// \file
 /// Pinhole projection, its image Jacobian and the camera-ray null vector (001 §II-A).
 
+#include <sensorimotor/core/validate.hpp>
+#include <sensorimotor/servo/detail.hpp>
 #include <sensorimotor/servo/types.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/Dense>
+
+#include <cmath>
 
 namespace sensorimotor::servo {
 
@@ -16,14 +21,14 @@ namespace sensorimotor::servo {
 /// \throws InvalidArgument when A or p is not finite, A's left 3×3 block is singular, or p
 ///         lies at or behind the camera plane (s <= 1e-12 ‖A_3‖ ‖[p; 1]‖, i.e. s <= 0 up to
 ///         rounding).
-[[nodiscard]] Eigen::Vector2d project(const Calibration& A, const Eigen::Vector3d& p);
+[[nodiscard]] inline Eigen::Vector2d project(const Calibration& A, const Eigen::Vector3d& p);
 
 /// The analytic 2×3 image Jacobian J_im = ∂(u, v)/∂(x, y, z) at p (001 eq. 2), px/m.
 ///
 /// With A = [M | a] and h = A [p; 1], s = h_3, (u, v) = (h_1, h_2)/s:
 /// row 1 = (M_1 − u M_3)/s, row 2 = (M_2 − v M_3)/s, M_i the rows of M.
 /// \throws InvalidArgument as project().
-[[nodiscard]] ImageJacobian image_jacobian(const Calibration& A, const Eigen::Vector3d& p);
+[[nodiscard]] inline ImageJacobian image_jacobian(const Calibration& A, const Eigen::Vector3d& p);
 
 /// The unit camera-ray null vector N_im = (j_u × j_v)/‖j_u × j_v‖ of 001 eq. (3), with
 /// j_u, j_v the normalised rows of J_im (the paper's denominator ‖j_u × j_u‖ is a typo).
@@ -34,7 +39,7 @@ namespace sensorimotor::servo {
 /// left 3×3 block M has det(M) > 0, which holds for K [R | t] with f_x, f_y > 0 and a proper
 /// rotation R. ViewController flips it when det(M) < 0, so its N_im always points away.
 /// \throws InvalidArgument when J_im is not finite or its rows are zero or parallel.
-[[nodiscard]] Eigen::Vector3d camera_ray_null(const ImageJacobian& J_im);
+[[nodiscard]] inline Eigen::Vector3d camera_ray_null(const ImageJacobian& J_im);
 
 /// Optical centre C of a calibration: A [C; 1] = 0, i.e. C = −M⁻¹ a (base frame, m).
 ///
@@ -42,6 +47,46 @@ namespace sensorimotor::servo {
 /// calculated using kinematics of the robot and extrinsic parameters of the camera, which
 /// can be extracted from the calibration matrix").
 /// \throws InvalidArgument when A is not finite or its left 3×3 block is singular.
-[[nodiscard]] Eigen::Vector3d camera_centre(const Calibration& A);
+[[nodiscard]] inline Eigen::Vector3d camera_centre(const Calibration& A);
+
+// ---- implementation ----
+
+inline Eigen::Vector2d project(const Calibration& A, const Eigen::Vector3d& p) {
+  detail::check_calibration(A, "project", "A");
+  check::finite(p, "project", "p");
+  const Eigen::Vector3d h = A.leftCols<3>() * p + A.col(3);  // eq. (1)
+  if (!(h.z() > detail::in_front_tolerance(A, p))) {
+    check::fail("project", "p", "must lie in front of the camera (s > 0 in s[u v 1] = A[p; 1])",
+                "s = " + check::to_text(h.z()));
+  }
+  return h.head<2>() / h.z();
+}
+
+inline ImageJacobian image_jacobian(const Calibration& A, const Eigen::Vector3d& p) {
+  detail::check_calibration(A, "image_jacobian", "A");
+  return detail::image_jacobian(A, p, "image_jacobian", "p");
+}
+
+inline Eigen::Vector3d camera_ray_null(const ImageJacobian& J_im) {
+  constexpr const char* fn = "camera_ray_null";
+  detail::check_finite_matrix(J_im, fn, "J_im");
+  const double nu = J_im.row(0).norm();
+  const double nv = J_im.row(1).norm();
+  if (!(nu > 0.0) || !(nv > 0.0)) check::fail(fn, "J_im", "must have non-zero rows", "a zero row");
+  const Eigen::Vector3d j_u = J_im.row(0).transpose() / nu;
+  const Eigen::Vector3d j_v = J_im.row(1).transpose() / nv;
+  const Eigen::Vector3d c = j_u.cross(j_v);  // eq. (3)
+  const double norm = c.norm();
+  if (!(norm > 1e-12)) {
+    check::fail(fn, "J_im", "must have linearly independent rows", "|j_u x j_v| = " + check::to_text(norm));
+  }
+  return c / norm;
+}
+
+inline Eigen::Vector3d camera_centre(const Calibration& A) {
+  detail::check_calibration(A, "camera_centre", "A");
+  const Eigen::Matrix3d M = A.leftCols<3>();
+  return -M.partialPivLu().solve(A.col(3));
+}
 
 }  // namespace sensorimotor::servo

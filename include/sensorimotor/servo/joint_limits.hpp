@@ -2,7 +2,14 @@
 /// \file
 /// Joint-limit avoidance as a null-space velocity (001 eq. 9, Fig. 3).
 
+#include <sensorimotor/core/validate.hpp>
+#include <sensorimotor/servo/detail.hpp>
+
 #include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
 
 namespace sensorimotor::servo {
 
@@ -26,12 +33,43 @@ namespace sensorimotor::servo {
 /// \param gain          K >= 0, rad/s.
 /// \param q_n           output, size n (any contiguous vector; nothing is allocated).
 /// \throws InvalidArgument on sizes that disagree, NaN/Inf, q_min >= q_max or gain < 0.
-void joint_limit_avoidance(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& q_min,
+inline void joint_limit_avoidance(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& q_min,
                            const Eigen::Ref<const Eigen::VectorXd>& q_max, double gain, Eigen::Ref<Eigen::VectorXd> q_n);
 
 /// As above, returning q_n.
-[[nodiscard]] Eigen::VectorXd joint_limit_avoidance(const Eigen::Ref<const Eigen::VectorXd>& q,
+[[nodiscard]] inline Eigen::VectorXd joint_limit_avoidance(const Eigen::Ref<const Eigen::VectorXd>& q,
                                                     const Eigen::Ref<const Eigen::VectorXd>& q_min,
                                                     const Eigen::Ref<const Eigen::VectorXd>& q_max, double gain);
+
+// ---- implementation ----
+
+inline void joint_limit_avoidance(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& q_min,
+                           const Eigen::Ref<const Eigen::VectorXd>& q_max, double gain, Eigen::Ref<Eigen::VectorXd> q_n) {
+  constexpr const char* fn = "joint_limit_avoidance";
+  const Eigen::Index n = q.size();
+  check::at_least(n, 1, fn, "q.size()");
+  check::vector_size(q_min, n, fn, "q_min");
+  check::vector_size(q_max, n, fn, "q_max");
+  check::vector_size(q_n, n, fn, "q_n");
+  check::finite(q, fn, "q");
+  check::finite(q_min, fn, "q_min");
+  check::finite(q_max, fn, "q_max");
+  check::non_negative(gain, fn, "gain");
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(q_min[i] < q_max[i])) {
+      check::fail(fn, "q_min[" + std::to_string(i) + "]", "must be < q_max = " + check::to_text(q_max[i]),
+                  check::to_text(q_min[i]));
+    }
+  }
+  detail::joint_limit_avoidance(q.data(), q_min.data(), q_max.data(), n, gain, q_n.data());
+}
+
+inline Eigen::VectorXd joint_limit_avoidance(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q_min,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q_max, double gain) {
+  Eigen::VectorXd q_n(q.size());
+  joint_limit_avoidance(q, q_min, q_max, gain, q_n);
+  return q_n;
+}
 
 }  // namespace sensorimotor::servo

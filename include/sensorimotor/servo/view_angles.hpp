@@ -2,7 +2,13 @@
 /// \file
 /// Azimuth, elevation and rotation of a grasped object's orientation (001 §IV-A, Fig. 7).
 
+#include <sensorimotor/core/validate.hpp>
+#include <sensorimotor/servo/detail.hpp>
+
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cmath>
 
 namespace sensorimotor::servo {
 
@@ -23,15 +29,66 @@ struct ViewAngles {
 /// rotation is then reported as 0.
 /// \throws InvalidArgument when R is not finite or not a rotation (RᵀR = I and det R = 1,
 ///         each to 1e-6).
-[[nodiscard]] ViewAngles view_angles(const Eigen::Matrix3d& R);
+[[nodiscard]] inline ViewAngles view_angles(const Eigen::Matrix3d& R);
 
 /// R = rot(z, rotation) rot(y, azimuth) rot(x, elevation): the inverse of view_angles().
 /// \throws InvalidArgument when an angle is not finite.
-[[nodiscard]] Eigen::Matrix3d view_rotation(const ViewAngles& angles);
+[[nodiscard]] inline Eigen::Matrix3d view_rotation(const ViewAngles& angles);
 
 /// The unit direction of view Rᵀ e_z = (−sin az, cos az sin el, cos az cos el) in the initial
 /// camera axes (the point on the view sphere of Fig. 9 a).
 /// \throws InvalidArgument when an angle is not finite.
-[[nodiscard]] Eigen::Vector3d view_direction(const ViewAngles& angles);
+[[nodiscard]] inline Eigen::Vector3d view_direction(const ViewAngles& angles);
+
+// ---- implementation ----
+
+namespace detail {
+
+// Every angle is finite.
+
+inline void check_angles(const ViewAngles& a, const char* fn) {
+  check::finite(a.azimuth, fn, "angles.azimuth");
+  check::finite(a.elevation, fn, "angles.elevation");
+  check::finite(a.rotation, fn, "angles.rotation");
+}
+
+}  // namespace detail
+
+inline ViewAngles view_angles(const Eigen::Matrix3d& R) {
+  constexpr const char* fn = "view_angles";
+  detail::check_finite_matrix(R, fn, "R");
+  const double orthogonality = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(orthogonality <= 1e-6)) check::fail(fn, "R", "must be orthonormal (|R^T R - I| <= 1e-6)", check::to_text(orthogonality));
+  const double det = R.determinant();
+  if (!(std::abs(det - 1.0) <= 1e-6)) check::fail(fn, "R", "must have det 1", "det = " + check::to_text(det));
+
+  // R = Rz(c) Ry(b) Rx(a): R20 = −sin b, (R21, R22) = cos b (sin a, cos a), (R10, R00) = cos b (sin c, cos c).
+  ViewAngles out;
+  const double cos_b = std::hypot(R(0, 0), R(1, 0));
+  out.azimuth = std::atan2(-R(2, 0), cos_b);
+  if (cos_b > 1e-10) {
+    out.elevation = std::atan2(R(2, 1), R(2, 2));
+    out.rotation = std::atan2(R(1, 0), R(0, 0));
+  } else {  // b = ±π/2: R01 = ±sin(a ∓ c), R11 = cos(a ∓ c); report c = 0
+    const double sin_b = -R(2, 0) > 0.0 ? 1.0 : -1.0;
+    out.elevation = std::atan2(sin_b * R(0, 1), R(1, 1));
+    out.rotation = 0.0;
+  }
+  return out;
+}
+
+inline Eigen::Matrix3d view_rotation(const ViewAngles& angles) {
+  detail::check_angles(angles, "view_rotation");
+  return (Eigen::AngleAxisd(angles.rotation, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(angles.azimuth, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(angles.elevation, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+inline Eigen::Vector3d view_direction(const ViewAngles& angles) {
+  detail::check_angles(angles, "view_direction");
+  const double ca = std::cos(angles.azimuth);
+  return {-std::sin(angles.azimuth), ca * std::sin(angles.elevation), ca * std::cos(angles.elevation)};
+}
 
 }  // namespace sensorimotor::servo

@@ -1,0 +1,80 @@
+#pragma once
+/// \file
+/// Internals of the servo module (input checks and the unchecked kernels its functions share).
+
+#include <sensorimotor/core/validate.hpp>
+#include <sensorimotor/servo/types.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace sensorimotor::servo::detail {
+
+// Every coefficient of a (possibly strided) matrix is finite; the message gives (row, col).
+template <typename Derived>
+void check_finite_matrix(const Eigen::DenseBase<Derived>& M, const char* function, const char* argument) {
+  for (Eigen::Index c = 0; c < M.cols(); ++c) {
+    for (Eigen::Index r = 0; r < M.rows(); ++r) {
+      const double x = M.derived().coeff(r, c);
+      if (!std::isfinite(x)) {
+        check::fail(function, argument, "must be finite",
+                    check::to_text(x) + " at (" + std::to_string(r) + ", " + std::to_string(c) + ")");
+      }
+    }
+  }
+}
+
+// s = (A [p; 1])_3 must exceed this for p to count as in front of the camera: points within
+// 1e-12 (relative) of the camera plane are on it.
+inline double in_front_tolerance(const Calibration& A, const Eigen::Vector3d& p) {
+  return 1e-12 * A.row(2).norm() * std::sqrt(1.0 + p.squaredNorm());
+}
+
+// A finite, with a non-singular left 3×3 block M; returns det(M). Messages name `function`
+// and `argument`.
+inline double check_calibration(const Calibration& A, const char* function, const char* argument) {
+  check_finite_matrix(A, function, argument);
+  const Eigen::Matrix3d M = A.leftCols<3>();
+  const double det = M.determinant();
+  const double scale = M.norm();
+  if (!(std::abs(det) > 1e-12 * scale * scale * scale)) {
+    check::fail(function, argument, "must have a non-singular left 3x3 block", "det = " + check::to_text(det));
+  }
+  return det;
+}
+
+// image_jacobian() for a checked A; p must be finite and in front of the camera.
+inline ImageJacobian image_jacobian(const Calibration& A, const Eigen::Vector3d& p, const char* function,
+                                    const char* argument_p) {
+  check::finite(p, function, argument_p);
+  const Eigen::Vector3d h = A.leftCols<3>() * p + A.col(3);  // eq. (1): h = s [u v 1]ᵀ
+  const double s = h.z();
+  if (!(s > in_front_tolerance(A, p))) {
+    check::fail(function, argument_p, "must lie in front of the camera (s > 0 in s[u v 1] = A[p; 1])",
+                "s = " + check::to_text(s));
+  }
+  const double u = h.x() / s;
+  const double v = h.y() / s;
+  ImageJacobian J_im;  // eq. (2)
+  J_im.row(0) = (A.row(0).head<3>() - u * A.row(2).head<3>()) / s;
+  J_im.row(1) = (A.row(1).head<3>() - v * A.row(2).head<3>()) / s;
+  return J_im;
+}
+
+// q_n = −K tan(clamp(3 (q − mid)/range, ±3/2)) for checked inputs (eq. 9).
+inline void joint_limit_avoidance(const double* q, const double* q_min, const double* q_max, Eigen::Index n,
+                                  double gain, double* q_n) {
+  constexpr double kEdge = 1.5;  // 3 (q − mid)/range at q = q_min or q_max
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double x = 3.0 * (q[i] - 0.5 * (q_max[i] + q_min[i])) / (q_max[i] - q_min[i]);
+    q_n[i] = -gain * std::tan(std::clamp(x, -kEdge, kEdge));  // eq. (9), K_ns = −gain
+  }
+}
+
+// Thin U and V: all TaskSolver needs of the SVD.
+inline constexpr unsigned kThinSvd = Eigen::ComputeThinU | Eigen::ComputeThinV;
+}  // namespace sensorimotor::servo::detail
