@@ -46,4 +46,7 @@ function(sensorimotor_add_module name)
 
   target_link_libraries(sensorimotor INTERFACE ${target})
   set_property(GLOBAL APPEND PROPERTY SENSORIMOTOR_MODULES ${name})
+  # "<name>=<dep>,<dep>": the DEPENDS line, for the module-rule test (tests/rules/).
+  list(JOIN ARG_DEPENDS "," deps)
+  set_property(GLOBAL APPEND PROPERTY SENSORIMOTOR_MODULE_DEPENDS "${name}=${deps}")
 endfunction()

@@ -36,4 +36,19 @@ foreach(module IN LISTS modules)
 endforeach()
 sensorimotor_add_tests(testbed)
 
+# The module rule: a module includes only the modules its DEPENDS line names. The second test
+# feeds the checker body's line without memory and expects the violation to be reported, so
+# the checker is seen to fail.
+get_property(module_depends GLOBAL PROPERTY SENSORIMOTOR_MODULE_DEPENDS)
+add_test(NAME rules.module_includes
+         COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR} "-DMODULES=${module_depends}"
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/rules/module_includes.cmake")
+list(TRANSFORM module_depends REPLACE "^body=(.*)memory,?(.*)$" "body=\\1\\2" OUTPUT_VARIABLE without_memory)
+add_test(NAME rules.module_includes_detects
+         COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR} "-DMODULES=${without_memory}"
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/rules/module_includes.cmake")
+set_tests_properties(rules.module_includes_detects PROPERTIES
+  PASS_REGULAR_EXPRESSION "body/body_definition.hpp: includes module 'memory', not in DEPENDS of 'body'")
+set_tests_properties(rules.module_includes rules.module_includes_detects PROPERTIES LABELS rules)
+
 add_subdirectory(consumer)
