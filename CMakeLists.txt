@@ -15,8 +15,14 @@ else()
   set(SENSORIMOTOR_IS_TOP_LEVEL OFF)
 endif()
 
-option(SENSORIMOTOR_BUILD_TESTS "Build the gtest suite and the consumer tests" ${SENSORIMOTOR_IS_TOP_LEVEL})
-option(SENSORIMOTOR_BUILD_BENCHMARKS "Build the Google Benchmark binary sensorimotor_bench" ${SENSORIMOTOR_IS_TOP_LEVEL})
+# BUILD_TESTING=OFF (CTest's and colcon's convention) also turns the tests and benchmarks off
+# by default: they are the parts that need GoogleTest and Google Benchmark.
+set(SENSORIMOTOR_TESTING_DEFAULT ${SENSORIMOTOR_IS_TOP_LEVEL})
+if(DEFINED BUILD_TESTING AND NOT BUILD_TESTING)
+  set(SENSORIMOTOR_TESTING_DEFAULT OFF)
+endif()
+option(SENSORIMOTOR_BUILD_TESTS "Build the gtest suite and the consumer tests" ${SENSORIMOTOR_TESTING_DEFAULT})
+option(SENSORIMOTOR_BUILD_BENCHMARKS "Build the Google Benchmark binary sensorimotor_bench" ${SENSORIMOTOR_TESTING_DEFAULT})
 option(SENSORIMOTOR_BUILD_EXAMPLES "Build the example programs and the testbed" ${SENSORIMOTOR_IS_TOP_LEVEL})
 option(SENSORIMOTOR_BUILD_DOCS "Add the 'docs' target (needs doxygen)" ${SENSORIMOTOR_IS_TOP_LEVEL})
 option(SENSORIMOTOR_INSTALL "Generate the install and export rules" ${SENSORIMOTOR_IS_TOP_LEVEL})

@@ -50,3 +50,10 @@ configure_file("${CMAKE_CURRENT_LIST_DIR}/sensorimotor.pc.in" "${PROJECT_BINARY_
 install(FILES "${PROJECT_BINARY_DIR}/sensorimotor.pc" DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 install(FILES "${PROJECT_SOURCE_DIR}/LICENSE" DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/sensorimotor)
+
+# ROS 2 / colcon: the package manifest where ROS tools look for it, and the ament index marker
+# that makes `ros2 pkg prefix sensorimotor` find an install (an empty file, as ament writes).
+install(FILES "${PROJECT_SOURCE_DIR}/package.xml" DESTINATION ${CMAKE_INSTALL_DATADIR}/sensorimotor)
+file(WRITE "${PROJECT_BINARY_DIR}/ament_index/sensorimotor" "")
+install(FILES "${PROJECT_BINARY_DIR}/ament_index/sensorimotor"
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/ament_index/resource_index/packages)

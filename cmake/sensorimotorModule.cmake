@@ -24,7 +24,15 @@ function(sensorimotor_add_module name)
     add_library(${target} ${ARG_SOURCES})
     set(scope PUBLIC)
     target_compile_options(${target} PRIVATE ${SENSORIMOTOR_WARNINGS})
-    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    # libsensorimotor_<name>.so.<version> with soname .so.<SOVERSION>: major.minor while the
+    # major version is 0 (0.x releases may change the ABI), the major version after.
+    if(PROJECT_VERSION_MAJOR EQUAL 0)
+      set(soversion "${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}")
+    else()
+      set(soversion "${PROJECT_VERSION_MAJOR}")
+    endif()
+    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION}
+                                               SOVERSION ${soversion})
     set_property(GLOBAL APPEND PROPERTY SENSORIMOTOR_COMPILED_MODULES ${name})
   else()
     add_library(${target} INTERFACE)

@@ -5,6 +5,8 @@
 #   consumer.wrong_major_version  find_package(sensorimotor 1.0) is refused (SameMajorVersion)
 #   consumer.pkg_config           compiles and runs a program with `pkg-config --cflags --libs sensorimotor`
 #   consumer.add_subdirectory     builds and runs a project that add_subdirectory()s the source tree
+#   consumer.colcon               builds the source tree as colcon does (package.xml, shared libraries,
+#                                 install prefix), then a find_package project against it
 set(prefix "${CMAKE_CURRENT_BINARY_DIR}/prefix")
 set(work "${CMAKE_CURRENT_BINARY_DIR}/work")
 set(src "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -63,3 +65,11 @@ add_test(NAME consumer.add_subdirectory
                  --test-command consumer_subdirectory)
 # Also after consumer.install, which clears every consumer's build folder first.
 set_tests_properties(consumer.add_subdirectory PROPERTIES FIXTURES_REQUIRED sensorimotor_installed LABELS consumer)
+
+add_test(NAME consumer.colcon
+         COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK=${work}/colcon -DVERSION=${PROJECT_VERSION}
+                 "-DGENERATOR=${CMAKE_GENERATOR}" "-DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}" "-DCXX=${CMAKE_CXX_COMPILER}"
+                 "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+                 "-DBUILD_TYPE=${CMAKE_BUILD_TYPE}" -P "${src}/colcon.cmake")
+# After consumer.install, which clears every consumer's folder first.
+set_tests_properties(consumer.colcon PROPERTIES FIXTURES_REQUIRED sensorimotor_installed LABELS consumer)

@@ -1,8 +1,11 @@
-// A consumer of the installed library: uses a compiled kernel, the error type and an
-// interface.
+// A consumer of the installed library: uses a compiled kernel, the error type, an interface,
+// and one frame of motion saliency (its SIMD pass is chosen at run time inside the installed
+// library).
 #include <sensorimotor/core.hpp>
 #include <sensorimotor/robot.hpp>
+#include <sensorimotor/saliency.hpp>
 
+#include <cmath>
 #include <cstdio>
 
 namespace {
@@ -31,6 +34,16 @@ int main() {
   sensorimotor::robot::Clock& c = clock;
   c.sleep_until(1.5);
   if (c.now() != 1.5) return 3;
+  // A 10x10 white square appears on black: the salient point is its centre (000 eq. 2).
+  sensorimotor::MotionSaliency saliency;
+  cv::Mat frame(120, 160, CV_8UC3, cv::Scalar::all(0));
+  saliency.update(frame, 0.0);
+  frame(cv::Rect(40, 30, 10, 10)).setTo(cv::Scalar::all(255));
+  const sensorimotor::SaliencyResult& r = saliency.update(frame, 1.0 / 30);
+  if (!r.fresh || std::abs(r.position.x - 44.5) > 1e-9 || std::abs(r.position.y - 34.5) > 1e-9) return 4;
+  const char* paths[] = {"baseline", "avx2", "avx512"};
+  std::printf("saliency (%s pass): (%.1f, %.1f)\n", paths[static_cast<int>(sensorimotor::detail::fastest_simd_path())],
+              r.position.x, r.position.y);
   std::printf("sensorimotor %s works\n", sensorimotor::version_string);
   return 0;
 }

@@ -18,4 +18,4 @@ if(NOT TARGET sensorimotor::sensorimotor OR NOT TARGET sensorimotor::body)
 endif()
 
 add_executable(consumer_subdirectory ../find_package/main.cpp)
-target_link_libraries(consumer_subdirectory PRIVATE sensorimotor::core sensorimotor::robot)
+target_link_libraries(consumer_subdirectory PRIVATE sensorimotor::core sensorimotor::robot sensorimotor::saliency)
