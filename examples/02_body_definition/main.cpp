@@ -244,10 +244,11 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
   sm::BiasedBabbling babbling(bp);
   AnticipationResult out;
   for (int i = 0; i < commands; ++i) {
-    const sm::BabblingTarget target = babbling.next([&](const Eigen::VectorXd& head_n) -> std::optional<Eigen::VectorXd> {
-      const auto arm = memory.recall_arm(sm::denormalize(head_n, hl, hh));
-      if (!arm) return std::nullopt;
-      return sm::normalize(*arm, al, ah).cwiseMax(-1.0).cwiseMin(1.0);
+    const sm::BabblingTarget target = babbling.next([&](const Eigen::VectorXd& head_n, Eigen::VectorXd& arm_n) {
+      Eigen::VectorXd arm;
+      if (!memory.recall_arm(sm::denormalize(head_n, hl, hh), arm)) return false;
+      arm_n = sm::normalize(arm, al, ah).cwiseMax(-1.0).cwiseMin(1.0);
+      return true;
     });
     const Eigen::VectorXd q_h = sm::denormalize(target.head, hl, hh), q_a = sm::denormalize(target.arm, al, ah);
     // X_s^p of eq. (18)–(20) with the head's learned image shift and the memory's arm slope

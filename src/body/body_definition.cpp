@@ -39,12 +39,35 @@ void BodyDefinition::Params::validate() const {
 BodyDefinition::BodyDefinition(const Params& params)
     : params_((params.validate(), params)), saliency_(params.saliency), segmenter_(params.logpolar), memory_(params.memory),
       view_shift_(params.memory.head_joints, params.view_shift) {
-  candidates_.reserve(static_cast<std::size_t>(std::max(1, params_.saliency.max_regions)));
+  const int pool = params_.use_regions ? std::max(1, params_.saliency.max_regions) : 1;
+  pool_.reserve(static_cast<std::size_t>(pool));
+  for (int i = 0; i < pool; ++i) pool_.emplace_back(params_.window);  // each with its own reserved storage
+  candidates_.reserve(pool_.size());
+  free_.reserve(pool_.size());
+  for (int i = pool - 1; i >= 0; --i) free_.push_back(i);
+  // A blob lies within the log-polar window: |x − c| <= R, so its crop is at most 2R + 1 px
+  // wide (2R + 3 with the rounding of the centre and the border).
+  const int crop = 2 * static_cast<int>(std::ceil(params_.logpolar.radius)) + 3;
+  memory_.reserve_images(cv::Size(crop, crop));
+  record_.head_posture = Eigen::VectorXd::Zero(params_.memory.head_joints);
+  record_.arm_posture = Eigen::VectorXd::Zero(params_.memory.arm_joints);
+}
+
+void BodyDefinition::Candidate::restart(int region) {
+  id = region;
+  pearson.reset();
+  speeds.clear();
+  arm_speeds.clear();
+  speed_sum = 0.0;
+  frames = 0;
+  fresh_at_sample = false;
+  position_at_sample = cv::Point2d();
 }
 
 void BodyDefinition::reset() {
   saliency_.reset();
   view_shift_.forget_frame();
+  for (const int i : candidates_) free_.push_back(i);
   candidates_.clear();
   last_sample_.reset();
   last_ = BodyObservation{};
@@ -60,33 +83,53 @@ const BodyObservation& BodyDefinition::observe(const cv::Mat& frame, double stam
   const SaliencyResult& s = saliency_.update(frame, stamp);  // checks frame and stamp
   last_.sampled = false;
   last_.stored = false;
-  last_.blob_mask.release();
+  last_.blob_mask = cv::Mat();  // the pixels stay in blob_mask_ for the next record
 
   // Candidates follow the saliency's tracks; each accumulates its speed over the interval.
   if (params_.use_regions) {
-    candidates_.erase(std::remove_if(candidates_.begin(), candidates_.end(),
-                                     [&](const Candidate& c) {
-                                       return std::none_of(s.regions.begin(), s.regions.end(),
-                                                           [&](const MotionRegion& r) { return r.id == c.id; });
-                                     }),
-                      candidates_.end());
+    std::size_t kept = 0;  // the candidates whose region is still tracked, in order
+    for (const int i : candidates_) {
+      const int id = pool_[static_cast<std::size_t>(i)].id;
+      if (std::any_of(s.regions.begin(), s.regions.end(), [&](const MotionRegion& r) { return r.id == id; })) {
+        candidates_[kept++] = i;
+      } else {
+        free_.push_back(i);
+      }
+    }
+    candidates_.resize(kept);
     for (const MotionRegion& r : s.regions) {
-      auto c = std::find_if(candidates_.begin(), candidates_.end(), [&](const Candidate& k) { return k.id == r.id; });
-      if (c == candidates_.end()) c = candidates_.insert(candidates_.end(), Candidate(r.id, params_.window));
-      c->speed_sum += r.fresh ? r.speed : 0.0;  // eq. (3) per region; 0 while it is held
-      c->frames += 1;
+      auto c = std::find_if(candidates_.begin(), candidates_.end(),
+                            [&](int k) { return pool_[static_cast<std::size_t>(k)].id == r.id; });
+      if (c == candidates_.end()) {  // a new region: at most max_regions are tracked, so the pool has one
+        candidates_.push_back(free_.back());
+        free_.pop_back();
+        c = candidates_.end() - 1;
+        pool_[static_cast<std::size_t>(*c)].restart(r.id);
+      }
+      Candidate& k = pool_[static_cast<std::size_t>(*c)];
+      k.speed_sum += r.fresh ? r.speed : 0.0;  // eq. (3) per region; 0 while it is held
+      k.frames += 1;
     }
   } else {
-    if (candidates_.empty()) candidates_.emplace_back(0, params_.window);
-    candidates_.front().speed_sum += s.fresh ? s.velocity : 0.0;  // eq. (3); 0 while X_s is held
-    candidates_.front().frames += 1;
+    if (candidates_.empty()) {
+      candidates_.push_back(free_.back());
+      free_.pop_back();
+      pool_[static_cast<std::size_t>(candidates_.front())].restart(0);
+    }
+    Candidate& c = pool_[static_cast<std::size_t>(candidates_.front())];
+    c.speed_sum += s.fresh ? s.velocity : 0.0;  // eq. (3); 0 while X_s is held
+    c.frames += 1;
   }
 
   if (!last_sample_) {  // the first frame opens the first interval
     last_sample_ = stamp;
     q_h_sample_ = q_h;
     q_a_sample_ = q_a;
-    for (Candidate& c : candidates_) c.speed_sum = 0.0, c.frames = 0;
+    for (const int i : candidates_) {
+      Candidate& c = pool_[static_cast<std::size_t>(i)];
+      c.speed_sum = 0.0;
+      c.frames = 0;
+    }
   } else if (stamp - *last_sample_ >= params_.sampling_interval * (1.0 - 1e-6)) {
     sample(frame, stamp, q_h, q_a);
   }
@@ -116,7 +159,8 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
   if (params_.learn_view_shift && view_shift_.fits(frame.size())) view_shift_.observe(saliency_.gray(), q_h);
 
   if (last_.head_moving) {  // 000 §IV-B: the visual motion is not the arm's while the head turns
-    for (Candidate& c : candidates_) {
+    for (const int i : candidates_) {
+      Candidate& c = pool_[static_cast<std::size_t>(i)];
       c.pearson.reset();
       c.speeds.clear();
       c.arm_speeds.clear();
@@ -127,7 +171,8 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
   }
 
   const SaliencyResult& now = saliency_.result();
-  for (Candidate& c : candidates_) {
+  for (const int i : candidates_) {
+    Candidate& c = pool_[static_cast<std::size_t>(i)];
     double v_s = c.frames > 0 ? c.speed_sum / c.frames : 0.0;
     if (params_.use_regions) {
       const auto r = std::find_if(now.regions.begin(), now.regions.end(), [&](const MotionRegion& m) { return m.id == c.id; });
@@ -152,7 +197,8 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
   const Candidate* best = nullptr;
   double best_c = -2.0, best_speed = 0.0;
   cv::Point2d best_point;
-  for (const Candidate& c : candidates_) {
+  for (const int i : candidates_) {
+    const Candidate& c = pool_[static_cast<std::size_t>(i)];
     const std::optional<double> value = c.pearson.value();
     if (!value || *value <= best_c) continue;
     if (params_.use_regions) {
@@ -184,13 +230,13 @@ void BodyDefinition::store(const cv::Mat& frame, double stamp, const Eigen::Vect
                            cv::Point2d point, double speed, double arm_speed, double correlation) {
   const LogPolarBlob& blob = segmenter_.segment(frame, point);  // eq. (4)–(7)
   if (blob.area < params_.min_blob_pixels || blob.error > params_.max_blob_error) return;
-  VisuomotorRecord record;
+  VisuomotorRecord& record = record_;  // the memory copies it: its images are views of the blob
   record.salient_point = point;
   record.salient_speed = speed;
-  record.body_image = blob.image;
+  record.body_image = static_cast<const cv::Mat&>(blob.image);
   record.body_mask = blob.mask(blob.bbox);
   record.crop_offset = blob.bbox.tl() - cv::Point(cvRound(point.x), cvRound(point.y));
-  record.head_posture = q_h;
+  record.head_posture = q_h;  // same sizes: no allocation
   record.arm_posture = q_a;
   record.arm_speed = arm_speed;
   record.time_s = stamp;
@@ -198,7 +244,8 @@ void BodyDefinition::store(const cv::Mat& frame, double stamp, const Eigen::Vect
   memory_.add(record);
   last_record_ = stamp;
   last_.stored = true;
-  last_.blob_mask = blob.mask;
+  blob.mask.copyTo(blob_mask_);
+  last_.blob_mask = blob_mask_;
   last_.blob_channel = blob.channel;
   last_.blob_error = blob.error;
 }

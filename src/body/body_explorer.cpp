@@ -44,9 +44,12 @@ BodyExplorer::BodyExplorer(robot::Camera& camera, robot::JointGroup& head, robot
 ExplorationReport BodyExplorer::run(const FrameCallback& on_frame) {
   ExplorationReport report;
   const double start = clock_->now();
-  const Eigen::VectorXd head_lo = head_->lower_limits(), head_hi = head_->upper_limits();
-  const Eigen::VectorXd arm_lo = arm_->lower_limits(), arm_hi = arm_->upper_limits();
-  Eigen::VectorXd head_target = head_->positions(), arm_target = arm_->positions();
+  head_lo_ = head_->lower_limits();
+  head_hi_ = head_->upper_limits();
+  arm_lo_ = arm_->lower_limits();
+  arm_hi_ = arm_->upper_limits();
+  head_->read_positions(head_target_);
+  arm_->read_positions(arm_target_);
   head_pid_.reset();
   arm_pid_.reset();
 
@@ -59,26 +62,29 @@ ExplorationReport BodyExplorer::run(const FrameCallback& on_frame) {
     clock_->sleep_until(std::min({next_command, next_control, next_frame}));
     const double now = clock_->now();
     if (now + kEps >= next_command) {  // motor intention, every Δt_mc
-      const PostureTargets t = pattern_->targets(now - start, body_->memory());
-      head_target = denormalize(t.head, head_lo, head_hi);
-      arm_target = denormalize(t.arm, arm_lo, arm_hi);
+      const PostureTargets& t = pattern_->targets(now - start, body_->memory());
+      denormalize(t.head, head_lo_, head_hi_, head_target_);
+      denormalize(t.arm, arm_lo_, arm_hi_, arm_target_);
       while (next_command <= now + kEps) next_command += params_.command_interval;
     }
     if (now + kEps >= next_control) {  // motor generation, every Δt_mx (eq. 9–10)
-      head_->command_velocities(head_pid_.update(head_target, head_->positions()));
-      arm_->command_velocities(arm_pid_.update(arm_target, arm_->positions()));
+      head_->read_positions(q_h_);
+      head_->command_velocities(head_pid_.update(head_target_, q_h_));
+      arm_->read_positions(q_a_);
+      arm_->command_velocities(arm_pid_.update(arm_target_, q_a_));
       while (next_control <= now + kEps) next_control += params_.execution_interval;
     }
     if (now + kEps >= next_frame) {  // perception, every frame
-      const std::optional<robot::Frame> frame = camera_->grab();
-      if (!frame) {
+      if (!camera_->grab_into(frame_)) {
         report.camera_ended = true;
         break;
       }
-      const BodyObservation& seen = body_->observe(frame->image, frame->stamp, head_->positions(), arm_->positions());
+      head_->read_positions(q_h_);
+      arm_->read_positions(q_a_);
+      const BodyObservation& seen = body_->observe(frame_.image, frame_.stamp, q_h_, q_a_);
       ++report.frames;
       report.records += seen.stored ? 1 : 0;
-      if (on_frame) on_frame(seen, frame->stamp);
+      if (on_frame) on_frame(seen, frame_.stamp);
       while (next_frame <= now + kEps) next_frame += params_.frame_interval;
     }
   }

@@ -43,21 +43,25 @@ void PeriodicPattern::Params::validate() const {
   }
 }
 
-PeriodicPattern::PeriodicPattern(const Params& params) : params_((params.validate(), params)) {}
+PeriodicPattern::PeriodicPattern(const Params& params) : params_((params.validate(), params)) {
+  current_.head = params_.head_home;
+  current_.arm = params_.arm_home;
+}
 
-PostureTargets PeriodicPattern::targets(double t, const VisuomotorMemory& /*memory*/) {
+const PostureTargets& PeriodicPattern::targets(double t, const VisuomotorMemory& /*memory*/) {
   check::finite(t, "PeriodicPattern::targets", "t");
-  const double s = std::sin(2.0 * kPi * t / params_.period);
+  // The phase by fmod (exact): t / T itself overflows to Inf (sin: NaN) for a huge t or tiny T.
+  const double s = std::sin(2.0 * kPi * (std::fmod(t, params_.period) / params_.period));
   const double wave = params_.shape == Shape::sinusoidal ? s : (s >= 0.0 ? 1.0 : -1.0);
-  PostureTargets out;
-  out.head = params_.head_home;
+  PostureTargets& out = current_;
+  out.head = params_.head_home;  // same sizes: no allocation
   out.arm = params_.arm_home;
   for (Eigen::Index j = 0; j < out.arm.size(); ++j) {
     if (params_.arm_active.empty() || params_.arm_active[static_cast<std::size_t>(j)]) {
       out.arm[j] = std::clamp(out.arm[j] + params_.amplitude * wave, -1.0, 1.0);
     }
   }
-  return out;
+  return current_;
 }
 
 void BabblingPattern::Params::validate() const {
@@ -79,28 +83,62 @@ BiasedBabbling::Params with_seed(BiasedBabbling::Params p, std::uint64_t seed) {
 BabblingPattern::BabblingPattern(const Params& params)
     : params_((params.validate(), params)),
       arm_babbling_(with_seed(params.babbling, params.babbling.seed)),
-      head_babbling_(with_seed(params.babbling, params.babbling.seed * 0x9E3779B97F4A7C15ULL + 1)) {
+      head_babbling_(with_seed(params.babbling, params.babbling.seed * 0x9E3779B97F4A7C15ULL + 1)),
+      head_q_(params_.babbling.head_home.size()),
+      arm_q_(params_.babbling.arm_home.size()),
+      recall_([this](const Eigen::VectorXd&, Eigen::VectorXd& arm_mean) { return recall(arm_mean); }) {
   current_.head = params_.babbling.head_home;
   current_.arm = params_.babbling.arm_home;
 }
 
-PostureTargets BabblingPattern::targets(double t, const VisuomotorMemory& memory) {
+// The recall captures `this`: a copy gets one of its own.
+BabblingPattern::BabblingPattern(const BabblingPattern& other)
+    : params_(other.params_),
+      arm_babbling_(other.arm_babbling_),
+      head_babbling_(other.head_babbling_),
+      arm_drawn_(other.arm_drawn_),
+      head_drawn_(other.head_drawn_),
+      current_(other.current_),
+      head_q_(other.head_q_),
+      arm_q_(other.arm_q_),
+      recall_([this](const Eigen::VectorXd&, Eigen::VectorXd& arm_mean) { return recall(arm_mean); }) {}
+
+BabblingPattern& BabblingPattern::operator=(const BabblingPattern& other) {
+  if (this != &other) {
+    params_ = other.params_;
+    arm_babbling_ = other.arm_babbling_;
+    head_babbling_ = other.head_babbling_;
+    arm_drawn_ = other.arm_drawn_;
+    head_drawn_ = other.head_drawn_;
+    current_ = other.current_;
+    head_q_ = other.head_q_;
+    arm_q_ = other.arm_q_;
+  }
+  return *this;
+}
+
+// The head target is the head babbling's current one (current_.head), not the arm
+// generator's own head draw that BiasedBabbling passes in.
+bool BabblingPattern::recall(Eigen::VectorXd& arm_mean) {
+  if (memory_ == nullptr || memory_->empty()) return false;
+  denormalize(current_.head, params_.head_lower, params_.head_upper, head_q_);
+  if (!memory_->recall_arm(head_q_, arm_q_)) return false;
+  normalize(arm_q_, params_.arm_lower, params_.arm_upper, arm_mean);
+  arm_mean = arm_mean.cwiseMax(-1.0).cwiseMin(1.0);
+  return true;
+}
+
+const PostureTargets& BabblingPattern::targets(double t, const VisuomotorMemory& memory) {
   check::finite(t, "BabblingPattern::targets", "t");
   if (params_.move_head && (!head_drawn_ || t - *head_drawn_ >= 0.5 * params_.head_period * (1.0 - 1e-9))) {
     current_.head = head_babbling_.next().head;
     head_drawn_ = t;
   }
   if (!arm_drawn_ || t - *arm_drawn_ >= 0.5 * params_.arm_period * (1.0 - 1e-9)) {
-    // Body attraction (eq. 15–17): the arm posture remembered with the head posture nearest
-    // the current head target.
-    const Eigen::VectorXd head_target = current_.head;
-    const BiasedBabbling::Recall recall = [&](const Eigen::VectorXd&) -> std::optional<Eigen::VectorXd> {
-      if (memory.empty()) return std::nullopt;
-      const auto arm = memory.recall_arm(denormalize(head_target, params_.head_lower, params_.head_upper));
-      if (!arm) return std::nullopt;
-      return normalize(*arm, params_.arm_lower, params_.arm_upper).cwiseMax(-1.0).cwiseMin(1.0);
-    };
-    const BabblingTarget drawn = arm_babbling_.next(recall);
+    // Body attraction (eq. 15–17) through recall().
+    memory_ = &memory;
+    const BabblingTarget& drawn = arm_babbling_.next(recall_);
+    memory_ = nullptr;
     current_.arm = drawn.arm;
     current_.mode = drawn.mode;
     arm_drawn_ = t;

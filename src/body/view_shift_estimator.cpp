@@ -22,17 +22,29 @@ double subpixel(double a, double b, double c) {
 }
 
 // Fraction of the overlap of I_2 and I_1 moved by d where |I_2(x) − I_1(x − d)| ≤ tolerance.
+// `scratch` is a CV_8UC1 buffer of the frames' size (its top-left overlap-sized view is used).
 double agreement(const cv::Mat& first, const cv::Mat& second, cv::Point d, double tolerance, cv::Mat& scratch) {
   const int w = second.cols - std::abs(d.x), h = second.rows - std::abs(d.y);
   if (w <= 0 || h <= 0) return 0.0;
   const cv::Rect in_second(std::max(0, d.x), std::max(0, d.y), w, h);
   const cv::Rect in_first(in_second.x - d.x, in_second.y - d.y, w, h);
-  cv::absdiff(second(in_second), first(in_first), scratch);
-  cv::compare(scratch, tolerance, scratch, cv::CMP_LE);
-  return static_cast<double>(cv::countNonZero(scratch)) / (static_cast<double>(w) * h);
+  cv::Mat diff = scratch(cv::Rect(0, 0, w, h));
+  cv::absdiff(second(in_second), first(in_first), diff);
+  cv::compare(diff, tolerance, diff, cv::CMP_LE);
+  return static_cast<double>(cv::countNonZero(diff)) / (static_cast<double>(w) * h);
 }
 
 }  // namespace
+
+void detail::DftPlan::run(const cv::Mat& src, cv::Mat& dst, int flags) {
+  const int f = flags | (src.isContinuous() && dst.isContinuous() ? CV_HAL_DFT_IS_CONTINUOUS : 0);
+  if (!plan_ || size_ != src.size() || flags_ != f) {
+    plan_ = cv::hal::DFT2D::create(src.cols, src.rows, CV_32F, src.channels(), dst.channels(), f, 0);
+    size_ = src.size();
+    flags_ = f;
+  }
+  plan_->apply(src.data, src.step, dst.data, dst.step);
+}
 
 void ViewShiftEstimator::Params::validate() const {
   constexpr const char* f = "ViewShiftEstimator::Params::validate";
@@ -46,10 +58,21 @@ void ViewShiftEstimator::Params::validate() const {
 
 ViewShiftEstimator::ViewShiftEstimator(Eigen::Index head_joints) : ViewShiftEstimator(head_joints, Params{}) {}
 
+namespace {
+Eigen::Index checked_head_joints(Eigen::Index n) {
+  if (n < 1 || n > ViewShiftEstimator::max_head_joints) {
+    check::fail("ViewShiftEstimator", "head_joints", "must be in [1, " + std::to_string(ViewShiftEstimator::max_head_joints) + "]",
+                std::to_string(n));
+  }
+  return n;
+}
+}  // namespace
+
 ViewShiftEstimator::ViewShiftEstimator(Eigen::Index head_joints, const Params& params)
-    : head_joints_((check::at_least(static_cast<long long>(head_joints), 1, "ViewShiftEstimator", "head_joints"), head_joints)),
+    : head_joints_(checked_head_joints(head_joints)),
       params_((params.validate(), params)),
       previous_q_(Eigen::VectorXd::Zero(head_joints)),
+      dq_(Eigen::VectorXd::Zero(head_joints)),
       sum_sq_(Eigen::MatrixXd::Zero(2, head_joints)),
       sum_qq_(Eigen::MatrixXd::Zero(head_joints, head_joints)) {}
 
@@ -65,7 +88,8 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
   check::finite(q_h, f, "q_h");
 
   bool kept = false;
-  const Eigen::VectorXd dq = q_h - previous_q_;
+  dq_ = q_h - previous_q_;  // same size: no allocation
+  const Eigen::VectorXd& dq = dq_;
   if (has_previous_ && dq.norm() >= params_.min_step) {
     const cv::Size reduced(gray.cols / params_.downscale, gray.rows / params_.downscale);
     const cv::Mat* bytes[2] = {&previous_, &gray};
@@ -77,7 +101,8 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
       }
       bytes[i]->convertTo(float_[i], CV_32F);
       cv::multiply(float_[i], window_, float_[i]);
-      cv::dft(float_[i], spectrum_[i], cv::DFT_COMPLEX_OUTPUT);
+      spectrum_[i].create(reduced, CV_32FC2);
+      forward_.run(float_[i], spectrum_[i], CV_HAL_DFT_COMPLEX_OUTPUT);  // = cv::dft(…, DFT_COMPLEX_OUTPUT)
     }
     cv::mulSpectrums(spectrum_[1], spectrum_[0], cross_, 0, true);  // F(w I_2) F(w I_1)*
     for (int y = 0; y < cross_.rows; ++y) {
@@ -87,8 +112,10 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
         row[x] = m2 > 0.0f ? row[x] * (1.0f / std::sqrt(m2)) : cv::Vec2f(0.0f, 0.0f);
       }
     }
-    cv::idft(cross_, surface_, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+    surface_.create(reduced, CV_32FC1);
+    inverse_.run(cross_, surface_, CV_HAL_DFT_INVERSE | CV_HAL_DFT_REAL_OUTPUT | CV_HAL_DFT_SCALE);  // = cv::idft
     surface_.copyTo(search_);
+    scratch_.create(reduced, CV_8UC1);
     const int W = surface_.cols, H = surface_.rows;
     const auto at = [&](int x, int y) { return static_cast<double>(surface_.at<float>((y + H) % H, (x + W) % W)); };
     double best = -1.0;
@@ -114,8 +141,8 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
     if (best >= params_.min_agreement) {
       const cv::Point2d s = best_shift * params_.downscale;
       const Eigen::Vector2d shift(s.x, s.y);
-      sum_sq_ += shift * dq.transpose();
-      sum_qq_ += dq * dq.transpose();
+      sum_sq_.noalias() += shift * dq.transpose();
+      sum_qq_.noalias() += dq * dq.transpose();
       ++pairs_;
       last_shift_ = s;
       last_agreement_ = best;

@@ -41,8 +41,11 @@ void mean_gray_row(const std::uint8_t* bgr, std::uint8_t* gray, int width) {
 
 void mean_gray(const cv::Mat& bgr, cv::Mat& gray) {
   check::image_type(bgr, CV_8UC3, "mean_gray", "bgr");
-  gray.create(bgr.size(), CV_8UC1);
-  for (int y = 0; y < bgr.rows; ++y) mean_gray_row(bgr.ptr<std::uint8_t>(y), gray.ptr<std::uint8_t>(y), bgr.cols);
+  // A header of its own keeps the input's pixels when `gray` is the same cv::Mat (in place):
+  // create() then reallocates it.
+  const cv::Mat input = bgr;
+  gray.create(input.size(), CV_8UC1);
+  for (int y = 0; y < input.rows; ++y) mean_gray_row(input.ptr<std::uint8_t>(y), gray.ptr<std::uint8_t>(y), input.cols);
 }
 
 }  // namespace sensorimotor

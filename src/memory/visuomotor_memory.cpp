@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <utility>
 
 namespace sensorimotor {
@@ -49,7 +50,7 @@ void scan(const double* packed_h, Eigen::Index dh, const double* q_h, const doub
   }
 }
 
-void check_posture(const Eigen::VectorXd& q, Eigen::Index n, const char* function, const std::string& argument) {
+void check_posture(const Eigen::VectorXd& q, Eigen::Index n, const char* function, std::string_view argument) {
   check::vector_size(q, n, function, argument);
   check::finite(q, function, argument);
 }
@@ -60,21 +61,33 @@ void check_frame_size(cv::Size frame_size, const char* function) {
   }
 }
 
+// The checks of one record with bare field names (no string is built unless one fails).
+void check_record_fields(const VisuomotorRecord& r, const VisuomotorMemory::Params& p, const char* function) {
+  check::in_range(r.salient_point.x, -kMaxPixel, kMaxPixel, function, "salient_point.x");
+  check::in_range(r.salient_point.y, -kMaxPixel, kMaxPixel, function, "salient_point.y");
+  check::non_negative(r.salient_speed, function, "salient_speed");
+  check::image_type(r.body_image, CV_8UC3, function, "body_image");
+  check::image_type_size(r.body_mask, CV_8UC1, r.body_image.size(), function, "body_mask");
+  check::in_range(r.crop_offset.x, -kMaxPixel, kMaxPixel, function, "crop_offset.x");
+  check::in_range(r.crop_offset.y, -kMaxPixel, kMaxPixel, function, "crop_offset.y");
+  check_posture(r.head_posture, p.head_joints, function, "head_posture");
+  check_posture(r.arm_posture, p.arm_joints, function, "arm_posture");
+  check::non_negative(r.arm_speed, function, "arm_speed");
+  check::finite(r.time_s, function, "time_s");
+  check::in_range(r.correlation, -1.0, 1.0, function, "correlation");
+}
+
+// The same, the failing field named `prefix` + field (e.g. "record.salient_speed"): a valid
+// record costs no allocation, so add() stays allocation-free.
 void check_record(const VisuomotorRecord& r, const VisuomotorMemory::Params& p, const char* function,
                   const std::string& prefix) {
-  const auto arg = [&prefix](const char* field) { return prefix + field; };
-  check::in_range(r.salient_point.x, -kMaxPixel, kMaxPixel, function, arg("salient_point.x"));
-  check::in_range(r.salient_point.y, -kMaxPixel, kMaxPixel, function, arg("salient_point.y"));
-  check::non_negative(r.salient_speed, function, arg("salient_speed"));
-  check::image_type(r.body_image, CV_8UC3, function, arg("body_image"));
-  check::image_type_size(r.body_mask, CV_8UC1, r.body_image.size(), function, arg("body_mask"));
-  check::in_range(r.crop_offset.x, -kMaxPixel, kMaxPixel, function, arg("crop_offset.x"));
-  check::in_range(r.crop_offset.y, -kMaxPixel, kMaxPixel, function, arg("crop_offset.y"));
-  check_posture(r.head_posture, p.head_joints, function, arg("head_posture"));
-  check_posture(r.arm_posture, p.arm_joints, function, arg("arm_posture"));
-  check::non_negative(r.arm_speed, function, arg("arm_speed"));
-  check::finite(r.time_s, function, arg("time_s"));
-  check::in_range(r.correlation, -1.0, 1.0, function, arg("correlation"));
+  try {
+    check_record_fields(r, p, function);
+  } catch (const InvalidArgument& e) {
+    std::string message = e.what();  // "<function>: <field> ..."
+    message.insert(std::char_traits<char>::length(function) + 2, prefix);
+    throw InvalidArgument(message);
+  }
 }
 
 // Copies `src` into the grow-only `buffer` and points `view` at the copy.
@@ -138,14 +151,20 @@ void write_vector(cv::FileStorage& fs, const char* name, const Eigen::VectorXd& 
 }  // namespace
 
 void VisuomotorMemory::Params::validate() const {
-  check::at_least(static_cast<long long>(capacity), 1, "VisuomotorMemory::Params::validate", "capacity");
-  check::at_least(head_joints, 1, "VisuomotorMemory::Params::validate", "head_joints");
-  check::at_least(arm_joints, 1, "VisuomotorMemory::Params::validate", "arm_joints");
-  // The packed matrices must be addressable: capacity * joints fits an Eigen::Index.
-  const long double cells = static_cast<long double>(capacity) * static_cast<long double>(head_joints + arm_joints);
-  if (cells > static_cast<long double>(std::numeric_limits<int>::max())) {
-    check::fail("VisuomotorMemory::Params::validate", "capacity * (head_joints + arm_joints)",
-                "must be <= " + std::to_string(std::numeric_limits<int>::max()), check::to_text(static_cast<double>(cells)));
+  constexpr const char* f = "VisuomotorMemory::Params::validate";
+  if (capacity < 1 || capacity > max_capacity) {
+    check::fail(f, "capacity", "must be in [1, " + std::to_string(max_capacity) + "]", std::to_string(capacity));
+  }
+  for (const auto& [joints, name] : {std::pair{head_joints, "head_joints"}, std::pair{arm_joints, "arm_joints"}}) {
+    if (joints < 1 || joints > max_joints) {
+      check::fail(f, name, "must be in [1, " + std::to_string(max_joints) + "]", std::to_string(joints));
+    }
+  }
+  // The packed postures (two copies) stay small: capacity * joints <= max_posture_elements.
+  const std::size_t elements = capacity * static_cast<std::size_t>(head_joints + arm_joints);
+  if (elements > max_posture_elements) {
+    check::fail(f, "capacity * (head_joints + arm_joints)", "must be <= " + std::to_string(max_posture_elements),
+                std::to_string(elements));
   }
 }
 
@@ -236,6 +255,27 @@ void VisuomotorMemory::add(const VisuomotorRecord& record) {
   store(record);
 }
 
+void VisuomotorMemory::reserve_images(cv::Size max_crop) {
+  constexpr const char* f = "VisuomotorMemory::reserve_images";
+  if (max_crop.width <= 0 || max_crop.height <= 0 || max_crop.width > 4096 || max_crop.height > 4096) {
+    check::fail(f, "max_crop", "must be positive and at most 4096x4096", check::to_text(max_crop));
+  }
+  const auto grow = [&max_crop](cv::Mat& buffer, int type, cv::Mat& view) {
+    if (!buffer.empty() && buffer.cols >= max_crop.width && buffer.rows >= max_crop.height) return;
+    cv::Mat grown(std::max(max_crop.height, buffer.rows), std::max(max_crop.width, buffer.cols), type);
+    if (!view.empty()) {  // the slot's record moves into the new buffer
+      cv::Mat target = grown(cv::Rect(0, 0, view.cols, view.rows));
+      view.copyTo(target);
+      view = target;
+    }
+    buffer = grown;
+  };
+  for (std::size_t j = 0; j < slots_.size(); ++j) {
+    grow(image_buffers_[j], CV_8UC3, slots_[j].body_image);
+    grow(mask_buffers_[j], CV_8UC1, slots_[j].body_mask);
+  }
+}
+
 void VisuomotorMemory::clear() {
   size_ = 0;
   next_ = 0;
@@ -284,10 +324,17 @@ std::optional<std::size_t> VisuomotorMemory::nearest_arm(const Eigen::VectorXd& 
 }
 
 std::optional<Eigen::VectorXd> VisuomotorMemory::recall_arm(const Eigen::VectorXd& q_h_command) const {
+  Eigen::VectorXd q_a;
+  if (!recall_arm(q_h_command, q_a)) return std::nullopt;
+  return q_a;
+}
+
+bool VisuomotorMemory::recall_arm(const Eigen::VectorXd& q_h_command, Eigen::VectorXd& q_a) const {
   check_posture(q_h_command, params_.head_joints, "VisuomotorMemory::recall_arm", "q_h_command");
   const std::optional<std::size_t> k = nearest_head(q_h_command);  // eq. (16)-(17)
-  if (!k) return std::nullopt;
-  return slots_[physical(*k)].arm_posture;  // eq. (15)
+  if (!k) return false;
+  q_a = slots_[physical(*k)].arm_posture;  // eq. (15)
+  return true;
 }
 
 bool VisuomotorMemory::anticipate(const Eigen::VectorXd& q_h_command, const Eigen::VectorXd& q_a_command,

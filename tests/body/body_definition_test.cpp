@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 namespace sm = sensorimotor;
@@ -226,4 +227,37 @@ TEST(BodyDefinition, LearnsTheHeadViewShiftWhileItWorks) {
     (void)tiny.observe(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(20.0 * i)), 0.05 * i, vec({0.1 * i, 0.0}), vec({0.0, 0.0, 0.0}));
   }
   EXPECT_EQ(tiny.view_shift().pairs(), 0u);
+}
+
+// An observation kept by copy, or written into caller-owned storage, survives later records
+// (its blob mask is DeepMat, not a view of the definition's buffer).
+TEST(BodyDefinition, KeptObservationsSurviveLaterRecords) {
+  static_assert(!std::is_copy_constructible_v<sm::BodyDefinition> && std::is_move_constructible_v<sm::BodyDefinition>);
+  tb::DeterministicClock clock;
+  tb::ArmWorld::Params wp;
+  wp.seed = 3;
+  tb::ArmWorld world(clock, wp);
+  sm::BodyDefinition body(params_for_world());
+  std::vector<sm::BodyObservation> kept;          // copies of the observations that stored
+  std::vector<cv::Mat> snapshots;                 // their masks, cloned at the time
+  sm::BodyObservation owned, owned_first;
+  for (int i = 1; i <= 16 * 30; ++i) {
+    const double t = i / 30.0;
+    const double s = std::fmod(t, 2.0) < 1.0 ? 0.8 : -0.8;
+    world.arm().command_velocities(vec({std::fmod(t, 4.0) < 2.0 ? s : 0.0, 0.0, 0.0}));
+    clock.sleep_until(t);
+    const auto frame = world.camera().grab();
+    body.observe(frame->image, frame->stamp, world.head().positions(), world.arm().positions(), owned);
+    if (!owned.stored) continue;
+    if (kept.empty()) owned_first = owned;
+    kept.push_back(owned);
+    snapshots.push_back(body.last().blob_mask.clone());
+  }
+  ASSERT_GE(kept.size(), 3U);
+  ASSERT_GT(cv::norm(snapshots.front(), snapshots.back(), cv::NORM_L1), 0.0) << "the blobs must differ";
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    EXPECT_EQ(cv::norm(kept[k].blob_mask, snapshots[k], cv::NORM_INF), 0.0) << k;
+  }
+  EXPECT_EQ(cv::norm(owned_first.blob_mask, snapshots.front(), cv::NORM_INF), 0.0);
+  EXPECT_FALSE(body.last().stored && body.last().blob_mask.empty());
 }

@@ -152,3 +152,26 @@ TEST(MotorPattern, RejectsBadParameters) {
   b.arm_upper = vec({1.0});
   SM_EXPECT_INVALID((void)sm::BabblingPattern(b), "arm_upper", "3 elements");
 }
+
+// A copy of a babbling pattern draws what the original draws from then on, recalling through
+// its own state (the recall it holds is bound to the copy, not to the original).
+TEST(BabblingPattern, CopiesContinueTheSameSequenceIndependently) {
+  const Eigen::VectorXd lo = vec({-1.0, -0.2, -1.2}), hi = vec({1.0, 2.0, 1.2});
+  const sm::VisuomotorMemory memory = one_record_memory(vec({0.1, 0.0}), sm::denormalize(vec({0.5, 0.25, -0.5}), lo, hi));
+  sm::BabblingPattern original(babbling(0.5, true));
+  for (int i = 0; i < 5; ++i) (void)original.targets(2.0 * i, memory);
+  sm::BabblingPattern copy = original;
+  sm::BabblingPattern assigned(babbling(0.0, false));
+  assigned = original;
+  int local = 0;
+  for (int i = 5; i < 200; ++i) {
+    const sm::PostureTargets a = original.targets(2.0 * i, memory);
+    const sm::PostureTargets& b = copy.targets(2.0 * i, memory);
+    const sm::PostureTargets& c = assigned.targets(2.0 * i, memory);
+    ASSERT_EQ(a.arm, b.arm) << i;
+    ASSERT_EQ(a.head, b.head) << i;
+    ASSERT_EQ(a.arm, c.arm) << i;
+    local += a.mode == sm::BabblingMode::local;
+  }
+  EXPECT_GT(local, 50);  // body attraction took part
+}

@@ -168,3 +168,28 @@ TEST(ViewShiftEstimator, BadInputThrows) {
   est.observe(gray, vec({0, 0}));
   SM_EXPECT_INVALID(est.observe(cv::Mat(120, 160, CV_8UC1), vec({0, 0})), f, "gray", "320x240");
 }
+
+// A copy keeps its own previous frame: feeding the copy does not change what the original
+// measures next (with shared buffers the original would correlate against the copy's frame).
+TEST(ViewShiftEstimator, CopiesAreIndependent) {
+  Eigen::MatrixXd J(2, 2);
+  J << -400.0, 0.0, 0.0, 400.0;
+  const SlidingView world(J, 9);
+  sm::ViewShiftEstimator original(2);
+  const Eigen::VectorXd q0 = vec({0.0, 0.0}), q1 = vec({0.03, -0.02}), q_copy = vec({-0.05, 0.04});
+  original.observe(world.at(q0), q0);
+  sm::ViewShiftEstimator copy = original;
+  ASSERT_TRUE(copy.observe(world.at(q_copy), q_copy));
+  sm::ViewShiftEstimator assigned(2);
+  assigned = copy;
+  ASSERT_TRUE(original.observe(world.at(q1), q1));
+  const Eigen::Vector2d want = J * (q1 - q0);  // from the original's own previous frame
+  EXPECT_NEAR(original.last_shift().x, want.x(), 0.3);
+  EXPECT_NEAR(original.last_shift().y, want.y(), 0.3);
+  EXPECT_EQ(original.pairs(), 1U);
+  EXPECT_EQ(copy.pairs(), 1U);
+  ASSERT_TRUE(assigned.observe(world.at(q1), q1));  // from the copy's previous frame, q_copy
+  const Eigen::Vector2d want_assigned = J * (q1 - q_copy);
+  EXPECT_NEAR(assigned.last_shift().x, want_assigned.x(), 0.3);
+  EXPECT_NEAR(assigned.last_shift().y, want_assigned.y(), 0.3);
+}

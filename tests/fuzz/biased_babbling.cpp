@@ -118,24 +118,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     bool called = false, answered = false, recall_ok = true;
     BiasedBabbling::Recall recall;
     if (kind == 1) {
-      recall = [&](const Eigen::VectorXd&) -> std::optional<Eigen::VectorXd> {
+      recall = [&](const Eigen::VectorXd&, Eigen::VectorXd&) {
         called = true;
-        return std::nullopt;
+        return false;
       };
     } else if (kind == 2 || kind == 3) {
-      recall = [&](const Eigen::VectorXd& head) -> std::optional<Eigen::VectorXd> {
+      recall = [&](const Eigen::VectorXd& head, Eigen::VectorXd& arm) {
         called = true;
         fz::require(head.size() == p.head_home.size() && fz::all_finite(head), "the recall gets the drawn head target");
+        fz::require(arm.size() == p.arm_home.size(), "the recall gets a vector of the arm's size to write");
         answered = true;
         recall_ok = answer.size() == p.arm_home.size() && fz::all_finite(answer);
-        return answer;
+        arm = answer;
+        return true;
       };
     } else if (kind >= 4) {
-      recall = [&](const Eigen::VectorXd& head) -> std::optional<Eigen::VectorXd> {
+      recall = [&](const Eigen::VectorXd& head, Eigen::VectorXd& arm) {
         called = true;
-        std::optional<Eigen::VectorXd> arm = memory.recall_arm(head);
-        answered = arm.has_value();
-        return arm;
+        answered = memory.recall_arm(head, arm);
+        return answered;
       };
     }  // kind 0: an empty std::function
     const bool with_recall = call == 1 || call == 3;

@@ -29,9 +29,12 @@ bool params_valid(const BodyDefinition::Params& p) {
   // Only the loop's own fields and the joint counts are fuzzed here; the modules' Params keep
   // the values set below (their own targets fuzz them).
   const auto ge0 = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  const long double cells = static_cast<long double>(p.memory.capacity) *
-                            (static_cast<long double>(p.memory.head_joints) + static_cast<long double>(p.memory.arm_joints));
-  return p.memory.head_joints >= 1 && p.memory.arm_joints >= 1 && cells <= std::numeric_limits<int>::max() && p.window >= 2 && std::isfinite(p.sampling_interval) &&
+  using M = sm::VisuomotorMemory::Params;
+  const bool memory = p.memory.head_joints >= 1 && p.memory.head_joints <= M::max_joints && p.memory.arm_joints >= 1 &&
+                      p.memory.arm_joints <= M::max_joints &&
+                      p.memory.capacity * static_cast<std::size_t>(p.memory.head_joints + p.memory.arm_joints) <=
+                          M::max_posture_elements;
+  return memory && p.window >= 2 && std::isfinite(p.sampling_interval) &&
          p.sampling_interval > 0.0 && p.threshold >= -1.0 && p.threshold <= 1.0 && ge0(p.head_still_speed) &&
          ge0(p.min_arm_speed) && ge0(p.min_record_interval) && ge0(p.rest_arm_speed) && ge0(p.rest_image_speed) &&
          p.min_blob_pixels >= 1 && p.max_blob_error >= 0.0 && p.max_blob_error <= 1.0 && ge0(p.border_margin) &&

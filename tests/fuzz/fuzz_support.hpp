@@ -60,6 +60,19 @@ template <typename Derived>
   return true;
 }
 
+// SENSORIMOTOR_FUZZ_VERBOSE=1 prints every InvalidArgument a target accepts (to triage a
+// crash input: what was rejected before the violation).
+inline bool verbose() {
+  static const bool on = std::getenv("SENSORIMOTOR_FUZZ_VERBOSE") != nullptr;
+  return on;
+}
+
+// max |v_i|, 0 for an empty vector or matrix (Eigen's maxCoeff() needs a coefficient).
+template <typename Derived>
+[[nodiscard]] double max_abs(const Eigen::DenseBase<Derived>& m) {
+  return m.size() == 0 ? 0.0 : static_cast<double>(m.derived().cwiseAbs().maxCoeff());
+}
+
 // The library's message format: "<function>: <argument> <what was expected>, got <what came>".
 inline void require_message_format(const std::string& message) {
   const std::size_t colon = message.find(": ");
@@ -75,15 +88,17 @@ inline void require_message_format(const std::string& message) {
 
 // Runs `call`. Returns true when it returned, false when it threw sensorimotor::InvalidArgument
 // with a well-formed message whose function starts with one of `functions` (any function when
-// the list is empty). Any other exception, or an InvalidArgument naming another function, is a
-// contract violation.
+// the list is empty); the message goes to `what` when given. Any other exception, or an
+// InvalidArgument naming another function, is a contract violation.
 template <typename Call>
-bool attempt(Call&& call, std::initializer_list<std::string_view> functions = {}) {
+bool attempt(Call&& call, std::initializer_list<std::string_view> functions = {}, std::string* what = nullptr) {
   try {
     call();
     return true;
   } catch (const InvalidArgument& e) {
     const std::string message = e.what();
+    if (what != nullptr) *what = message;
+    if (verbose()) std::fprintf(stderr, "InvalidArgument: %s\n", message.c_str());
     require_message_format(message);
     if (functions.size() > 0) {
       const bool named = std::any_of(functions.begin(), functions.end(), [&](std::string_view f) {
@@ -434,6 +449,7 @@ class Scene {
 
 // Bytewise equality of two images of the same size and type (views allowed).
 [[nodiscard]] inline bool same_pixels(const cv::Mat& a, const cv::Mat& b) {
+  if (a.empty() && b.empty()) return true;
   if (a.size() != b.size() || a.type() != b.type()) return false;
   const std::size_t row_bytes = static_cast<std::size_t>(a.cols) * a.elemSize();
   for (int y = 0; y < a.rows; ++y) {

@@ -44,7 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 inverse ? "q = q_min + (n + 1)(q_max - q_min)/2" : "n = 2 (q - q_min)/(q_max - q_min) - 1 (000 §IV-A)");
   }
   // The round trip, where nothing overflows or cancels catastrophically.
-  if (!inverse && q.cwiseAbs().maxCoeff() <= 1e6 && q_min.cwiseAbs().maxCoeff() <= 1e6 && q_max.cwiseAbs().maxCoeff() <= 1e6 &&
+  if (!inverse && fz::max_abs(q) <= 1e6 && fz::max_abs(q_min) <= 1e6 && fz::max_abs(q_max) <= 1e6 &&
       ((q_max - q_min).array() >= 1e-6).all()) {
     const Eigen::VectorXd back = sm::denormalize(out, q_min, q_max);
     for (Eigen::Index i = 0; i < q.size(); ++i) {

@@ -84,7 +84,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::fclose(f);
   }
   std::optional<VisuomotorMemory> memory;
-  const bool ok = fz::attempt([&] { memory.emplace(VisuomotorMemory::load(input_path())); }, {"VisuomotorMemory::load"});
+  const bool ok = fz::attempt([&] { memory.emplace(VisuomotorMemory::load(input_path())); }, {"VisuomotorMemory::load", "VisuomotorMemory::Params::validate"});
   if (!ok) return 0;
 
   const VisuomotorMemory& m = *memory;

@@ -24,6 +24,7 @@ namespace {
 bool params_valid(const PidController::Params& p) {
   const Eigen::Index n = p.kp.size();
   if (n < 1 || p.ki.size() != n || p.kd.size() != n || p.max_velocity.size() != n || p.integral_window < 1) return false;
+  if (p.integral_window > PidController::Params::max_window_elements / static_cast<std::size_t>(n)) return false;
   for (Eigen::Index i = 0; i < n; ++i) {
     for (double g : {p.kp[i], p.ki[i], p.kd[i]}) {
       if (!std::isfinite(g) || g < 0.0) return false;

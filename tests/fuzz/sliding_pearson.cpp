@@ -6,7 +6,8 @@
 // push throws exactly on a non-finite sample and then changes nothing; value() is empty until
 // the window is full, never NaN, always in [−1, 1], empty on a constant window, and equal to a
 // naive two-pass Pearson correlation of the last N samples (long double) wherever that one is
-// well defined.
+// well defined in double precision (variances clear of the floor, of the samples' rounding and
+// of underflow).
 
 #include "fuzz_support.hpp"
 
@@ -16,6 +17,7 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <string>
 
 namespace fz = sensorimotor::fuzz;
 using sensorimotor::SlidingPearson;
@@ -60,7 +62,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   p.window = in.count_size(2, 24);
   p.min_variance = in.chance(200) ? 0.0 : in.number(0.0, 1.0);
   std::optional<SlidingPearson> pearson;
-  const bool params_ok = p.window >= 2 &&
+  const bool params_ok = p.window >= 2 && p.window <= SlidingPearson::Params::max_window &&
                          std::isfinite(p.min_variance) && p.min_variance >= 0.0;
   const bool constructed = fz::attempt([&] { pearson.emplace(p); }, {"SlidingPearson::Params::validate"});
   fz::require(constructed == params_ok, "SlidingPearson(params) throws exactly on invalid Params");
@@ -104,11 +106,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // floor and of the rounding of the samples themselves.
     const long double floor = static_cast<long double>(n) * p.min_variance;
     const long double noise_a = 1e-18L * n * r.magnitude_a * r.magnitude_a, noise_b = 1e-18L * n * r.magnitude_b * r.magnitude_b;
-    const bool clear_a = r.var_a > 1.001L * floor + 1e6L * noise_a && r.var_a < 1e300L;
-    const bool clear_b = r.var_b > 1.001L * floor + 1e6L * noise_b && r.var_b < 1e300L;
+    // (Variances below 1e-280 underflow in double: squared deviations of 1e-150 are 0 there.)
+    const bool clear_a = r.var_a > 1.001L * floor + 1e6L * noise_a && r.var_a > 1e-280L && r.var_a < 1e300L;
+    const bool clear_b = r.var_b > 1.001L * floor + 1e6L * noise_b && r.var_b > 1e-280L && r.var_b < 1e300L;
     if (clear_a && clear_b) {
       const long double expected = r.cov / std::sqrt(r.var_a * r.var_b);
-      fz::require(c.has_value(), "value() answers when both variances exceed the floor");
+      fz::require(c.has_value(), "value() answers when both variances exceed the floor",
+                  "N var_a = " + std::to_string(static_cast<double>(r.var_a)) + ", N var_b = " +
+                      std::to_string(static_cast<double>(r.var_b)) + ", N min_variance = " + std::to_string(static_cast<double>(floor)));
       fz::require(std::abs(static_cast<long double>(*c) - expected) <= 1e-6L, "C(t) = naive Pearson correlation (eq. 12-14)");
     } else if (r.var_a < 0.999L * floor || r.var_b < 0.999L * floor) {
       fz::require(!c, "value() is empty when a variance is below min_variance");

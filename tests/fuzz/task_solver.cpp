@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <string>
 
 namespace fz = sensorimotor::fuzz;
 namespace sv = sensorimotor::servo;
@@ -103,7 +104,10 @@ void fuzz_solver(fz::Input& in) {
     // An undamped, well-conditioned, full-row-rank task is met exactly.
     if (p.damping_band == 0.0 && rank == m && m <= n && sigma[k - 1] > 1e-6 * sigma[0]) {
       const double scale_e = e.cwiseAbs().maxCoeff() + jmax * (pinv.cwiseAbs() * e.cwiseAbs()).maxCoeff();
-      fz::require((J * expected - e).cwiseAbs().maxCoeff() <= 1e-6 * (1e-300 + scale_e), "J dq = e for a full-row-rank task");
+      const double residual = (J * expected - e).cwiseAbs().maxCoeff();
+      fz::require(residual <= 1e-6 * (1e-300 + scale_e), "J dq = e for a full-row-rank task",
+                  "residual " + std::to_string(residual) + ", scale " + std::to_string(scale_e) + ", sigma " +
+                      std::to_string(sigma[0]) + " .. " + std::to_string(sigma[k - 1]));
     }
   }
 }

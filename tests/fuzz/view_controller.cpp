@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <string>
 
 namespace fz = sensorimotor::fuzz;
 namespace sv = sensorimotor::servo;
@@ -116,7 +117,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (p.depth_law == sv::DepthLaw::size) args = args && std::isfinite(obs.size) && obs.size > 0.0;
     const bool projects = fz::attempt([&] { (void)sv::project(obs.A, obs.p); });
     const sv::ViewCommand* cmd = nullptr;
-    const bool ok = fz::attempt([&] { cmd = &controller->step(obs, goal, J_pos, J_rot, q); }, {"ViewController::step"});
+    std::string message;
+    const bool ok = fz::attempt([&] { cmd = &controller->step(obs, goal, J_pos, J_rot, q); }, {"ViewController::step"}, &message);
+    if (!ok && args && projects) {
+      // Finite arguments may overflow the task: documented, and only with huge numbers.
+      const double largest = std::max({fz::max_abs(obs.A), fz::max_abs(obs.p), fz::max_abs(obs.uv), std::abs(obs.size),
+                                       fz::max_abs(goal.uv), goal.depth, std::abs(goal.s_u), std::abs(goal.s_v),
+                                       std::abs(goal.s_ray), fz::max_abs(J_pos), fz::max_abs(J_rot), fz::max_abs(q),
+                                       p.gain_u, p.gain_v, p.gain_size, p.gain_distance, p.joint_limit_gain});
+      const bool overflow = message.find("task matrix") != std::string::npos || message.find("task error") != std::string::npos;
+      fz::require(overflow && largest > 1e100, "step rejects valid arguments only when they overflow the task", message);
+      continue;
+    }
     fz::require(ok == (args && projects), "step throws exactly on bad arguments, a singular A or p behind the camera");
     if (!ok) continue;
     fz::require(cmd == &controller->command(), "step returns command()");
@@ -145,7 +157,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fz::require((cmd->dq - expected).cwiseAbs().maxCoeff() <= 1e-9 * (1e-300 + magnitude), "dq = J# e + P q_n (eq. 7, 11)");
     // The camera ray: unit, a null vector of J_im, away from the camera (eq. 3).
     const Eigen::Vector3d& N = controller->camera_ray();
-    fz::require(fz::all_finite(N) && std::abs(N.norm() - 1.0) <= 1e-9, "N_im is a unit vector");
+    fz::require(fz::all_finite(N) && std::abs(N.norm() - 1.0) <= 1e-9, "N_im is a unit vector",
+                "|N_im| = " + std::to_string(N.norm()) + ", J_im max " + std::to_string(fz::max_abs(sv::image_jacobian(obs.A, obs.p))));
     const sv::ImageJacobian J_im = sv::image_jacobian(obs.A, obs.p);
     const double jmax = J_im.cwiseAbs().maxCoeff();
     fz::require((J_im * N).cwiseAbs().maxCoeff() <= 1e-6 * jmax, "J_im N_im = 0");

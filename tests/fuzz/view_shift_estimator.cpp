@@ -48,7 +48,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::optional<ViewShiftEstimator> estimator;
   const bool constructed = fz::attempt([&] { estimator.emplace(joints, p); },
                                        {"ViewShiftEstimator", "ViewShiftEstimator::Params::validate"});
-  fz::require(constructed == (joints >= 1 && params_valid(p)), "ViewShiftEstimator throws exactly on head_joints < 1 or invalid Params");
+  fz::require(constructed == (joints >= 1 && joints <= ViewShiftEstimator::max_head_joints && params_valid(p)),
+              "ViewShiftEstimator throws exactly on head_joints outside [1, max_head_joints] or invalid Params");
   if (!constructed) return 0;
   fz::require(estimator->head_joints() == joints && estimator->pairs() == 0 && !estimator->jacobian(),
               "a new estimator has learned nothing");

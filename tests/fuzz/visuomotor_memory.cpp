@@ -34,9 +34,12 @@ namespace {
 constexpr double kMaxPixel = 1e7;
 
 bool params_valid(const VisuomotorMemory::Params& p) {
-  if (p.capacity < 1 || p.head_joints < 1 || p.arm_joints < 1) return false;
-  const long double cells = static_cast<long double>(p.capacity) * static_cast<long double>(p.head_joints + p.arm_joints);
-  return cells <= static_cast<long double>(std::numeric_limits<int>::max());
+  using P = VisuomotorMemory::Params;
+  if (p.capacity < 1 || p.capacity > P::max_capacity || p.head_joints < 1 || p.head_joints > P::max_joints ||
+      p.arm_joints < 1 || p.arm_joints > P::max_joints) {
+    return false;
+  }
+  return p.capacity * static_cast<std::size_t>(p.head_joints + p.arm_joints) <= P::max_posture_elements;
 }
 
 bool posture_valid(const Eigen::VectorXd& q, Eigen::Index n) { return q.size() == n && fz::all_finite(q); }
@@ -154,7 +157,7 @@ std::optional<Eigen::MatrixXd> reference_slope(const std::deque<VisuomotorRecord
     A.block(row, 1 + nh, 1, na) = model[i].arm_posture.transpose();
     Y.row(row) = x.transpose();
   }
-  if (!fz::all_finite(A) || !fz::all_finite(Y) || A.cwiseAbs().maxCoeff() > 1e6 || Y.cwiseAbs().maxCoeff() > 1e9) {
+  if (!fz::all_finite(A) || !fz::all_finite(Y) || fz::max_abs(A) > 1e6 || fz::max_abs(Y) > 1e9) {
     return std::nullopt;
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
@@ -288,12 +291,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto n = static_cast<std::size_t>(p.head_joints + p.arm_joints);
         if (model.size() < n + 2) {
           fz::require(a->predicted_point == model[k].salient_point, "with fewer than n + 2 records it equals anticipate()");
-        } else if (const auto J = reference_slope(model, nullptr); J && q_h.cwiseAbs().maxCoeff() < 1e6 &&
-                                                                   q_a.cwiseAbs().maxCoeff() < 1e6) {
+        } else if (const auto J = reference_slope(model, nullptr); J && fz::max_abs(q_h) < 1e6 &&
+                                                                   fz::max_abs(q_a) < 1e6) {
           Eigen::VectorXd dq(static_cast<Eigen::Index>(n));
           dq << q_h - model[k].head_posture, q_a - model[k].arm_posture;
           const Eigen::Vector2d x = Eigen::Vector2d(model[k].salient_point.x, model[k].salient_point.y) + *J * dq;
-          const double tol = 1e-6 * (1.0 + x.cwiseAbs().maxCoeff());
+          const double tol = 1e-6 * (1.0 + fz::max_abs(x));
           fz::require(std::abs(a->predicted_point.x - x.x()) <= tol && std::abs(a->predicted_point.y - x.y()) <= tol,
                       "X^p = X_s + J (q - q_k) with J the least-squares slope");
         }
@@ -311,17 +314,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const std::size_t k = brute_nearest(model, nullptr, &q_a);
         fz::require(a->record_index == k, "anticipate_compensated anchors on the nearest arm posture");
         check_paste(*a, model[k], a->predicted_point, frame);
-        if (model.size() < static_cast<std::size_t>(p.arm_joints) + 2 && q_h.cwiseAbs().maxCoeff() < 1e6) {
+        if (model.size() < static_cast<std::size_t>(p.arm_joints) + 2 && fz::max_abs(q_h) < 1e6) {
           const Eigen::Vector2d x =
               Eigen::Vector2d(model[k].salient_point.x, model[k].salient_point.y) + J * (q_h - model[k].head_posture);
-          const double tol = 1e-9 * (1.0 + x.cwiseAbs().maxCoeff());
+          const double tol = 1e-9 * (1.0 + fz::max_abs(x));
           fz::require(std::abs(a->predicted_point.x - x.x()) <= tol && std::abs(a->predicted_point.y - x.y()) <= tol,
                       "with fewer than n_a + 2 records X^p = X_s + J_x_qh (q_h - q_h^k)");
         } else if (model.size() >= static_cast<std::size_t>(p.arm_joints) + 2) {
-          if (const auto Ja = reference_slope(model, &J); Ja && q_h.cwiseAbs().maxCoeff() < 1e6 && q_a.cwiseAbs().maxCoeff() < 1e6) {
+          if (const auto Ja = reference_slope(model, &J); Ja && fz::max_abs(q_h) < 1e6 && fz::max_abs(q_a) < 1e6) {
             const Eigen::Vector2d x = Eigen::Vector2d(model[k].salient_point.x, model[k].salient_point.y) +
                                       J * (q_h - model[k].head_posture) + *Ja * (q_a - model[k].arm_posture);
-            const double tol = 1e-6 * (1.0 + x.cwiseAbs().maxCoeff());
+            const double tol = 1e-6 * (1.0 + fz::max_abs(x));
             fz::require(std::abs(a->predicted_point.x - x.x()) <= tol && std::abs(a->predicted_point.y - x.y()) <= tol,
                         "X^p = X_s + J_x_qh dq_h + J_a dq_a with J_a the least-squares slope");
           }

@@ -234,3 +234,39 @@ TEST(LogPolarSegmenter, BadInputThrows) {
   SM_EXPECT_INVALID((void)sm::LogPolarSegmenter(with([](auto& p) { p.smoothing = 64; })), "LogPolarSegmenter::Params",
                     "smoothing");
 }
+
+// A blob kept by copy, or written into a caller-owned blob, survives the next segment(): its
+// images are DeepMat, not views of the segmenter's buffers.
+TEST(LogPolarSegmenter, KeptBlobsSurviveTheNextCall) {
+  const tb::MovingShapes scene({320, 240}, 4,
+                               {tb::Shape::disk({90.0, 100.0}, 25.0, cv::Scalar(30, 30, 220)),
+                                tb::Shape::disk({230.0, 140.0}, 35.0, cv::Scalar(40, 210, 40))});
+  const cv::Mat frame = scene.render(0.0);
+  sm::LogPolarSegmenter seg, reference;
+  const sm::LogPolarBlob kept = seg.segment(frame, {90.0, 100.0});
+  sm::LogPolarBlob owned;
+  seg.segment(frame, {90.0, 100.0}, owned);
+  const sm::LogPolarBlob& first = reference.segment(frame, {90.0, 100.0});
+  const cv::Mat first_mask = first.mask.clone(), first_image = first.image.clone(), first_grid = first.logpolar.clone();
+  sm::LogPolarSegmenter other;
+  const sm::LogPolarBlob& second = other.segment(frame, {230.0, 140.0});
+  ASSERT_LT(iou(first_mask, second.mask), 0.01) << "the two cuts must differ for the test to mean anything";
+
+  seg.segment(frame, {230.0, 140.0});  // overwrites seg's own blob
+  for (const sm::LogPolarBlob* b : {&kept, static_cast<const sm::LogPolarBlob*>(&owned)}) {
+    EXPECT_EQ(cv::norm(b->mask, first_mask, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(b->image, first_image, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(b->logpolar, first_grid, cv::NORM_INF), 0.0);
+    EXPECT_EQ(b->area, first.area);
+    EXPECT_EQ(b->bbox, first.bbox);
+  }
+  EXPECT_EQ(cv::norm(seg.blob().mask, second.mask, cv::NORM_INF), 0.0);
+
+  // The caller-owned overload reuses the caller's buffers: nothing allocated once they have
+  // held blobs of the frame's size.
+  seg.segment(frame, {230.0, 140.0}, owned);
+  const std::size_t before = sm::test::allocation_count();
+  for (int k = 0; k < 6; ++k) seg.segment(frame, k % 2 ? cv::Point2d(90.0, 100.0) : cv::Point2d(230.0, 140.0), owned);
+  EXPECT_EQ(sm::test::allocation_count(), before);
+  EXPECT_EQ(cv::norm(owned.mask, first_mask, cv::NORM_INF), 0.0);
+}

@@ -1,3 +1,5 @@
+#include "allocation_counter.hpp"
+
 #include <sensorimotor/memory.hpp>
 
 #include <sensorimotor_test.hpp>
@@ -608,4 +610,56 @@ TEST(VisuomotorMemory, CompensatedAnticipationFollowsAnExactLaw) {
   SM_EXPECT_INVALID((void)m.anticipate_compensated(q_h, q_a, bad, {320, 240}), f, "J_x_qh", "finite");
   SM_EXPECT_INVALID((void)m.anticipate_compensated(q_h, q_a, J_h, {0, 240}), f, "frame_size");
   SM_EXPECT_INVALID((void)m.nearest_arm(Eigen::VectorXd(2)), "VisuomotorMemory::nearest_arm", "q_a");
+}
+
+// A record or an anticipation kept by copy, or written into caller-owned storage, survives
+// the ring overwriting its slot (record images are DeepMat, not views of the slot buffers).
+TEST(VisuomotorMemory, KeptRecordsSurviveTheRing) {
+  std::mt19937_64 rng(21);
+  sm::VisuomotorMemory m(sm::VisuomotorMemory::Params{2, 2, 2});
+  const sm::VisuomotorRecord first = random_record(rng, 2, 2, 0.0);
+  m.add(first);
+  m.add(random_record(rng, 2, 2, 1.0));
+  const sm::VisuomotorRecord kept = m.record(0);
+  sm::VisuomotorRecord owned;
+  m.record(0, owned);
+  const sm::Anticipation anticipated = *m.anticipate(first.head_posture, first.arm_posture, {320, 240});
+  sm::Anticipation reused;
+  ASSERT_TRUE(m.anticipate(first.head_posture, first.arm_posture, {320, 240}, reused));
+  const sm::Anticipation kept_anticipation = reused;
+  const cv::Mat pasted = reused.image.clone();
+  for (int i = 0; i < 2; ++i) m.add(random_record(rng, 2, 2, 2.0 + i));  // both slots overwritten
+  ASSERT_NE(m.record(0).time_s, first.time_s);
+  expect_same_record(kept, first);
+  expect_same_record(owned, first);
+  ASSERT_TRUE(m.anticipate(m.record(1).head_posture, m.record(1).arm_posture, {320, 240}, reused));
+  EXPECT_TRUE(same_image(anticipated.image, pasted));
+  EXPECT_TRUE(same_image(kept_anticipation.image, pasted));
+  EXPECT_FALSE(same_image(reused.image, pasted)) << "the test needs a different second paste";
+  SM_EXPECT_INVALID(m.record(2, owned), "VisuomotorMemory::record", "i");
+  expect_same_record(owned, first);
+}
+
+// With the image buffers reserved, add() and recall_arm(q, out) allocate nothing.
+TEST(VisuomotorMemory, ReservedAddAndRecallIntoAllocateNothing) {
+  std::mt19937_64 rng(22);
+  sm::VisuomotorMemory m(sm::VisuomotorMemory::Params{4, 2, 3});
+  m.add(random_record(rng, 2, 3, 0.0));
+  const sm::VisuomotorRecord before_reserve = deep_copy(m.record(0));
+  m.reserve_images({40, 40});  // random_record crops are at most 40 x 40
+  expect_same_record(m.record(0), before_reserve);  // a held record moves into the grown buffer
+  std::vector<sm::VisuomotorRecord> records;
+  for (int i = 0; i < 12; ++i) records.push_back(random_record(rng, 2, 3, 1.0 + i));
+  Eigen::VectorXd arm(3);
+  const Eigen::VectorXd head = Eigen::VectorXd::Zero(2);
+  const std::size_t before = sm::test::allocation_count();
+  for (const sm::VisuomotorRecord& r : records) {
+    m.add(r);
+    ASSERT_TRUE(m.recall_arm(head, arm));
+  }
+  EXPECT_EQ(sm::test::allocation_count(), before);
+  EXPECT_EQ(arm, m.record(*m.nearest_head(head)).arm_posture);
+  expect_same_record(m.record(3), records.back());
+  SM_EXPECT_INVALID(m.reserve_images({0, 10}), "VisuomotorMemory::reserve_images", "max_crop");
+  SM_EXPECT_INVALID(m.reserve_images({5000, 10}), "VisuomotorMemory::reserve_images", "max_crop");
 }

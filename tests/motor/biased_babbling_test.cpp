@@ -1,3 +1,5 @@
+#include "allocation_counter.hpp"
+
 #include <sensorimotor/motor.hpp>
 
 #include <sensorimotor_test.hpp>
@@ -86,9 +88,10 @@ TEST(BiasedBabbling, LocalModeFrequencyAndStatistics) {
   const Eigen::Vector3d remembered(0.5, -0.4, 0.1);
   sm::BiasedBabbling b(params(0.5, 9));
   Eigen::VectorXd seen;
-  const sm::BiasedBabbling::Recall recall = [&](const Eigen::VectorXd& head) -> std::optional<Eigen::VectorXd> {
+  const sm::BiasedBabbling::Recall recall = [&](const Eigen::VectorXd& head, Eigen::VectorXd& arm) {
     seen = head;
-    return Eigen::VectorXd(remembered);
+    arm = remembered;
+    return true;
   };
   std::vector<Eigen::VectorXd> local_arms, global_arms, heads;
   for (int i = 0; i < 10000; ++i) {
@@ -115,8 +118,11 @@ TEST(BiasedBabbling, LocalModeFrequencyAndStatistics) {
 }
 
 TEST(BiasedBabbling, AttractionRateExtremesAndEmptyRecall) {
-  const auto recall = [](const Eigen::VectorXd&) -> std::optional<Eigen::VectorXd> { return Eigen::Vector3d::Zero(); };
-  const auto nothing = [](const Eigen::VectorXd&) -> std::optional<Eigen::VectorXd> { return std::nullopt; };
+  const auto recall = [](const Eigen::VectorXd&, Eigen::VectorXd& arm) {
+    arm.setZero();
+    return true;
+  };
+  const auto nothing = [](const Eigen::VectorXd&, Eigen::VectorXd&) { return false; };
   sm::BiasedBabbling always(params(1.0)), never(params(0.0)), empty(params(1.0)), no_memory(params(1.0));
   for (int i = 0; i < 500; ++i) {
     EXPECT_EQ(always.next(recall).mode, sm::BabblingMode::local);
@@ -157,7 +163,10 @@ TEST(BiasedBabbling, InactiveJointsStayHome) {
   p.head_active = {false, false};
   p.arm_active = {true, false, false};  // Exp. 1: a single shoulder joint
   sm::BiasedBabbling b(p);
-  const auto recall = [](const Eigen::VectorXd&) -> std::optional<Eigen::VectorXd> { return Eigen::Vector3d(0.9, 0.9, 0.9); };
+  const auto recall = [](const Eigen::VectorXd&, Eigen::VectorXd& arm) {
+    arm = Eigen::Vector3d(0.9, 0.9, 0.9);
+    return true;
+  };
   int moved = 0;
   for (int i = 0; i < 200; ++i) {
     const sm::BabblingTarget t = i % 2 ? b.next() : b.next(recall);
@@ -170,8 +179,9 @@ TEST(BiasedBabbling, InactiveJointsStayHome) {
 }
 
 TEST(BiasedBabbling, SameSeedSameSequence) {
-  const auto recall = [](const Eigen::VectorXd& h) -> std::optional<Eigen::VectorXd> {
-    return Eigen::Vector3d(h[0], -h[1], 0.5);
+  const auto recall = [](const Eigen::VectorXd& h, Eigen::VectorXd& arm) {
+    arm = Eigen::Vector3d(h[0], -h[1], 0.5);
+    return true;
   };
   sm::BiasedBabbling a(params(0.5, 77)), b(params(0.5, 77)), c(params(0.5, 78)), d(params(0.0, 77));
   int differ = 0;
@@ -241,9 +251,13 @@ TEST(BiasedBabbling, BadInputThrows) {
   SM_EXPECT_INVALID(sm::BiasedBabbling{p}, f, "arm_active");
 
   sm::BiasedBabbling b(params(1.0));
-  const auto wrong_size = [](const Eigen::VectorXd&) -> std::optional<Eigen::VectorXd> { return Eigen::Vector2d::Zero(); };
-  const auto not_finite = [](const Eigen::VectorXd&) -> std::optional<Eigen::VectorXd> {
-    return Eigen::Vector3d(0, NAN, 0);
+  const auto wrong_size = [](const Eigen::VectorXd&, Eigen::VectorXd& arm) {
+    arm = Eigen::Vector2d::Zero();
+    return true;
+  };
+  const auto not_finite = [](const Eigen::VectorXd&, Eigen::VectorXd& arm) {
+    arm = Eigen::Vector3d(0, NAN, 0);
+    return true;
   };
   const sm::BabblingTarget before = b.current();
   SM_EXPECT_INVALID(b.next(wrong_size), "BiasedBabbling::next", "recall result", "must have 3 elements");
@@ -254,4 +268,25 @@ TEST(BiasedBabbling, BadInputThrows) {
   b.target_at(1.0);
   SM_EXPECT_INVALID(b.target_at(0.5), "BiasedBabbling::target_at", "time_s", "previous time");
   SM_EXPECT_INVALID(b.target_at(INFINITY, wrong_size), "BiasedBabbling::target_at", "time_s");
+}
+
+// A draw, with or without a recall, allocates nothing: the recall writes into the generator's
+// own vector, and the target is returned by reference.
+TEST(BiasedBabbling, DrawsAllocateNothing) {
+  sm::BiasedBabbling b(params(0.5, 31));
+  const Eigen::Vector3d remembered(0.2, -0.1, 0.4);
+  const sm::BiasedBabbling::Recall recall = [&remembered](const Eigen::VectorXd&, Eigen::VectorXd& arm) {
+    arm = remembered;
+    return true;
+  };
+  (void)b.next(recall);
+  const std::size_t before = sm::test::allocation_count();
+  int local = 0;
+  for (int i = 0; i < 200; ++i) {
+    local += b.next(recall).mode == sm::BabblingMode::local;
+    (void)b.next();
+    (void)b.target_at(0.1 * i, recall);
+  }
+  EXPECT_EQ(sm::test::allocation_count(), before);
+  EXPECT_GT(local, 50);
 }

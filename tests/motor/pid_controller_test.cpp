@@ -1,3 +1,5 @@
+#include "allocation_counter.hpp"
+
 #include <sensorimotor/motor.hpp>
 
 #include <sensorimotor_test.hpp>
@@ -155,4 +157,25 @@ TEST(PidController, BadInputThrows) {
   SM_EXPECT_INVALID(pid.update(Eigen::VectorXd::Constant(2, std::nan("")), two), "PidController::update", "target",
                     "finite");
   SM_EXPECT_INVALID(pid.update(two, Eigen::VectorXd::Constant(2, INFINITY)), "PidController::update", "measured");
+}
+
+// The command kept by copy or written into caller-owned storage survives the next update, and
+// a step allocates nothing.
+TEST(PidController, KeptCommandsSurviveAndStepsAllocateNothing) {
+  sm::PidController pid(sm::PidController::Params::uniform(2, 2.0, 0.5, 0.1, 10.0));
+  Eigen::VectorXd owned(2);
+  using sm::test::vec;
+  const Eigen::VectorXd target = vec({1.0, -1.0}), measured = vec({0.0, 0.0}), later = vec({0.9, -0.9});
+  pid.update(target, measured, owned);
+  const Eigen::VectorXd kept = pid.command();
+  const Eigen::VectorXd first = owned;
+  const std::size_t before = sm::test::allocation_count();
+  for (int k = 0; k < 50; ++k) pid.update(target, later, owned);
+  EXPECT_EQ(sm::test::allocation_count(), before);
+  EXPECT_EQ(kept, first);
+  EXPECT_NE(owned, first);
+  EXPECT_EQ(owned, pid.command());
+  // eq. (9) on the first step: K_p e + K_i e (one error summed), no derivative.
+  EXPECT_NEAR(first[0], 2.0 * 1.0 + 0.5 * 1.0, 1e-15);
+  EXPECT_NEAR(first[1], -(2.0 + 0.5), 1e-15);
 }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <type_traits>
 
 namespace robot = sensorimotor::robot;
@@ -40,6 +41,37 @@ class OneLinkArm final : public robot::ArmKinematics {
 
  private:
   double length_;
+};
+
+// A camera that writes a counter into one reused buffer of its own, and hands that buffer
+// out the careless way (frame.image = buffer_): what a Frame copy must survive.
+class CountingCamera final : public robot::Camera {
+ public:
+  bool grab_into(robot::Frame& frame) override {
+    if (count_ == 3) return false;
+    buffer_.setTo(cv::Scalar::all(++count_));
+    frame.image = buffer_;
+    frame.stamp = count_;
+    return true;
+  }
+  [[nodiscard]] cv::Size size() const override { return buffer_.size(); }
+
+ private:
+  cv::Mat buffer_ = cv::Mat(4, 6, CV_8UC3);
+  int count_ = 0;
+};
+
+// One joint at q = 2 t moving at 2 rad/s, t set by the test.
+class RampJoint final : public robot::JointGroup {
+ public:
+  double t = 0.0;
+  [[nodiscard]] Eigen::Index size() const override { return 1; }
+  void read_positions(Eigen::VectorXd& q) const override { q.setConstant(1, 2.0 * t); }
+  void read_velocities(Eigen::VectorXd& dq) const override { dq.setConstant(1, 2.0); }
+  [[nodiscard]] Eigen::VectorXd lower_limits() const override { return Eigen::VectorXd::Constant(1, -10.0); }
+  [[nodiscard]] Eigen::VectorXd upper_limits() const override { return Eigen::VectorXd::Constant(1, 10.0); }
+  void command_positions(const Eigen::VectorXd&) override {}
+  void command_velocities(const Eigen::VectorXd&) override {}
 };
 
 class LoggingBase final : public robot::MobileBase {
@@ -91,4 +123,40 @@ TEST(Frame, DefaultsToAnEmptyImageAtTimeZero) {
   const robot::Frame f;
   EXPECT_TRUE(f.image.empty());
   EXPECT_EQ(f.stamp, 0.0);
+}
+
+TEST(Camera, GrabReturnsEachFrameUntilTheStreamEnds) {
+  CountingCamera camera;
+  robot::Camera& c = camera;
+  const std::optional<robot::Frame> first = c.grab();
+  ASSERT_TRUE(first.has_value());
+  const robot::Frame kept = *first;  // a copy owns its pixels
+  const std::optional<robot::Frame> second = c.grab();
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(kept.stamp, 1.0);
+  EXPECT_EQ(kept.image.at<cv::Vec3b>(2, 3)[0], 1) << "the kept copy was overwritten by the next grab";
+  EXPECT_EQ(second->stamp, 2.0);
+  robot::Frame reused;
+  EXPECT_TRUE(c.grab_into(reused));
+  EXPECT_EQ(reused.image.at<cv::Vec3b>(0, 0)[2], 3);
+  EXPECT_FALSE(c.grab().has_value());
+  EXPECT_FALSE(c.grab_into(reused));
+  EXPECT_EQ(reused.stamp, 3.0) << "an ended stream leaves the frame unchanged";
+}
+
+TEST(JointGroup, ReadsIntoCallerStorageAndConvenienceFormsAgree) {
+  RampJoint joint;
+  const robot::JointGroup& g = joint;
+  joint.t = 0.25;
+  Eigen::VectorXd q;
+  g.read_positions(q);
+  ASSERT_EQ(q.size(), 1);
+  EXPECT_EQ(q[0], 0.5);
+  const double* storage = q.data();
+  joint.t = 1.5;
+  g.read_positions(q);
+  EXPECT_EQ(q.data(), storage) << "a vector of the right size is reused";
+  EXPECT_EQ(q[0], 3.0);
+  EXPECT_EQ(g.positions()[0], 3.0);
+  EXPECT_EQ(g.velocities()[0], 2.0);
 }

@@ -438,3 +438,31 @@ TEST(MotionSaliency, BadInputThrows) {
   SM_EXPECT_INVALID((void)sm::MotionSaliency(with([](auto& p) { p.region_hold_frames = -2; })),
                     "MotionSaliency::Params", "region_hold_frames");
 }
+
+// A result kept by copy, or written into a caller-owned result, survives later updates.
+TEST(MotionSaliency, KeptResultsSurviveTheNextUpdate) {
+  const tb::MovingShapes scene = tb::MovingShapes::arm_and_ball();
+  sm::MotionSaliency saliency;
+  sm::SaliencyResult owned;
+  saliency.update(scene.render(0.0), 0.0, owned);
+  saliency.update(scene.render(1 / 30.0), 1 / 30.0, owned);
+  const sm::SaliencyResult kept = saliency.result();
+  ASSERT_TRUE(owned.fresh);
+  ASSERT_FALSE(owned.regions.empty());
+  const cv::Point2d position = owned.position;
+  const int first_id = owned.regions.front().id;
+  for (int k = 2; k < 20; ++k) saliency.update(scene.render(k / 30.0), k / 30.0);
+  ASSERT_NE(saliency.result().position, position) << "the scene must move for the test to mean anything";
+  EXPECT_EQ(owned.position, position);
+  EXPECT_EQ(kept.position, position);
+  EXPECT_EQ(owned.stamp, 1 / 30.0);
+  EXPECT_EQ(owned.regions.front().id, first_id);
+  EXPECT_EQ(kept.regions.size(), owned.regions.size());
+  // Written into the caller's storage without allocating once it has held the regions.
+  std::vector<cv::Mat> frames;
+  for (int k = 20; k < 26; ++k) frames.push_back(scene.render(k / 30.0));
+  saliency.update(frames[0], 20 / 30.0, owned);
+  const std::size_t before = sm::test::allocation_count();
+  for (int k = 1; k < 6; ++k) saliency.update(frames[static_cast<std::size_t>(k)], (20 + k) / 30.0, owned);
+  EXPECT_EQ(sm::test::allocation_count(), before);
+}

@@ -87,13 +87,13 @@ class ArmWorld::JointGroup final : public robot::JointGroup {
  public:
   JointGroup(ArmWorld& world, Joints& joints, const char* name) : world_(&world), joints_(&joints), name_(name) {}
   [[nodiscard]] Eigen::Index size() const override { return joints_->q.size(); }
-  [[nodiscard]] Eigen::VectorXd positions() const override {
+  void read_positions(Eigen::VectorXd& q) const override {
     world_->sync();
-    return joints_->q;
+    q = joints_->q;
   }
-  [[nodiscard]] Eigen::VectorXd velocities() const override {
+  void read_velocities(Eigen::VectorXd& dq) const override {
     world_->sync();
-    return joints_->dq;
+    dq = joints_->dq;
   }
   [[nodiscard]] Eigen::VectorXd lower_limits() const override { return joints_->lo; }
   [[nodiscard]] Eigen::VectorXd upper_limits() const override { return joints_->hi; }
@@ -123,7 +123,7 @@ class ArmWorld::JointGroup final : public robot::JointGroup {
 class ArmWorld::Camera final : public robot::Camera {
  public:
   explicit Camera(ArmWorld& world) : world_(&world) {}
-  [[nodiscard]] std::optional<robot::Frame> grab() override {
+  bool grab_into(robot::Frame& frame) override {
     ArmWorld& w = *world_;
     w.sync();
     const double now = w.clock_->now();
@@ -133,7 +133,9 @@ class ArmWorld::Camera final : public robot::Camera {
     }
     w.last_stamp_ = now;
     w.frame_ = w.render(w.head_joints_->q, w.arm_joints_->q, w.body_mask_, w.distractor_mask_, true);
-    return robot::Frame{w.frame_, now};
+    w.frame_.copyTo(frame.image);
+    frame.stamp = now;
+    return true;
   }
   [[nodiscard]] cv::Size size() const override { return kViewSize; }
 

@@ -22,9 +22,12 @@ RecordedCamera::RecordedCamera(std::vector<robot::Frame> frames) : frames_(std::
   }
 }
 
-std::optional<robot::Frame> RecordedCamera::grab() {
-  if (next_ == frames_.size()) return std::nullopt;
-  return frames_[next_++];
+bool RecordedCamera::grab_into(robot::Frame& frame) {
+  if (next_ == frames_.size()) return false;
+  const robot::Frame& next = frames_[next_++];
+  next.image.copyTo(frame.image);
+  frame.stamp = next.stamp;
+  return true;
 }
 
 RecordedJointGroup::RecordedJointGroup(const robot::Clock& clock, std::vector<JointSample> samples,
@@ -61,24 +64,31 @@ std::size_t RecordedJointGroup::segment() const {
   return static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (after - samples_.begin()) - 1));
 }
 
-Eigen::VectorXd RecordedJointGroup::positions() const {
+void RecordedJointGroup::read_positions(Eigen::VectorXd& q) const {
   const double now = clock_->now();
-  if (now <= samples_.front().t) return samples_.front().q;
-  if (now >= samples_.back().t) return samples_.back().q;
-  const std::size_t i = segment();
-  const JointSample& a = samples_[i];
-  const JointSample& b = samples_[i + 1];
-  const double w = (now - a.t) / (b.t - a.t);
-  return (1.0 - w) * a.q + w * b.q;
+  if (now <= samples_.front().t) {
+    q = samples_.front().q;
+  } else if (now >= samples_.back().t) {
+    q = samples_.back().q;
+  } else {
+    const std::size_t i = segment();
+    const JointSample& a = samples_[i];
+    const JointSample& b = samples_[i + 1];
+    const double w = (now - a.t) / (b.t - a.t);
+    q = (1.0 - w) * a.q + w * b.q;
+  }
 }
 
-Eigen::VectorXd RecordedJointGroup::velocities() const {
+void RecordedJointGroup::read_velocities(Eigen::VectorXd& dq) const {
   const double now = clock_->now();
-  if (now < samples_.front().t || now >= samples_.back().t) return Eigen::VectorXd::Zero(size());
+  if (now < samples_.front().t || now >= samples_.back().t) {
+    dq.setZero(size());
+    return;
+  }
   const std::size_t i = segment();
   const JointSample& a = samples_[i];
   const JointSample& b = samples_[i + 1];
-  return (b.q - a.q) / (b.t - a.t);
+  dq = (b.q - a.q) / (b.t - a.t);
 }
 
 void RecordedJointGroup::command_positions(const Eigen::VectorXd& q) {

@@ -17,7 +17,7 @@
 
 namespace sensorimotor {
 
-/// What BodyDefinition::observe() did with one frame.
+/// What BodyDefinition::observe() did with one frame. Copies are deep (DeepMat).
 struct BodyObservation {
   bool sampled = false;               ///< a correlation sample was taken with this frame (every Δt_c)
   bool head_moving = false;           ///< at the last sample V_h exceeded Params::head_still_speed
@@ -26,7 +26,7 @@ struct BodyObservation {
   std::optional<int> region_id;       ///< its moving region (Params::use_regions)
   cv::Point2d point;                  ///< its salient point X_s, px
   bool stored = false;                ///< a record joined the memory with this frame
-  cv::Mat blob_mask;                  ///< when stored: the blob, CV_8UC1 of the frame's size (255 inside)
+  DeepMat blob_mask;                  ///< when stored: the blob, CV_8UC1 of the frame's size (255 inside); else empty
   OpponentChannel blob_channel = OpponentChannel::I;  ///< when stored: the channel that cut it
   double blob_error = 0.0;            ///< when stored: its normalised segmentation error, [0, 1]
 };
@@ -65,6 +65,11 @@ struct BodyObservation {
 ///
 /// Units: V_s px/s; V_a, V_h in the units of q per s (rad/s or normalised/s; C(t) does not
 /// depend on them); time s; points px (x right, y down).
+///
+/// Once running (each path taken once: the first frame, the first record, the first view-shift
+/// pair) observe() allocates nothing: candidates come from a pool of max_regions, the memory's
+/// image buffers are reserved for the log-polar window, the blob mask has a buffer of its own.
+/// Not copyable (its saliency and segmenter are not); movable.
 class BodyDefinition {
  public:
   struct Params {
@@ -101,10 +106,19 @@ class BodyDefinition {
   /// \param stamp s, increasing.
   /// \param q_h head posture, Params::memory.head_joints elements, finite.
   /// \param q_a arm posture, Params::memory.arm_joints elements, finite.
-  /// \returns what was done, valid until the next call.
+  /// \returns what was done, valid until the next call (copy it to keep it: copies are deep,
+  /// or use the overload below).
   /// \throws InvalidArgument on a bad frame, stamp or posture.
   const BodyObservation& observe(const cv::Mat& frame, double stamp, const Eigen::VectorXd& q_h,
                                  const Eigen::VectorXd& q_a);
+
+  /// The same, written into the caller-owned `out`, which later calls do not touch (its
+  /// buffers are reused, see DeepMat).
+  /// \throws InvalidArgument as observe(); `out` is then unchanged.
+  void observe(const cv::Mat& frame, double stamp, const Eigen::VectorXd& q_h, const Eigen::VectorXd& q_a,
+               BodyObservation& out) {
+    out = observe(frame, stamp, q_h, q_a);
+  }
 
   [[nodiscard]] const VisuomotorMemory& memory() const { return memory_; }
   [[nodiscard]] VisuomotorMemory& memory() { return memory_; }
@@ -128,7 +142,11 @@ class BodyDefinition {
     int frames = 0;                   // frames of the current interval
     bool fresh_at_sample = false;     // seen at the last sample
     cv::Point2d position_at_sample;   // its position then
-    Candidate(int region, std::size_t window) : id(region), pearson(SlidingPearson::Params{window, 0.0}) {}
+    explicit Candidate(std::size_t window) : pearson(SlidingPearson::Params{window, 0.0}) {
+      speeds.reserve(window + 1);
+      arm_speeds.reserve(window + 1);
+    }
+    void restart(int region);  // as a new candidate for `region`, keeping the storage
   };
 
   void sample(const cv::Mat& frame, double stamp, const Eigen::VectorXd& q_h, const Eigen::VectorXd& q_a);
@@ -141,7 +159,11 @@ class BodyDefinition {
   LogPolarSegmenter segmenter_;
   VisuomotorMemory memory_;
   ViewShiftEstimator view_shift_;
-  std::vector<Candidate> candidates_;
+  std::vector<Candidate> pool_;     // max(1, max_regions) candidates, allocated once
+  std::vector<int> candidates_;     // pool indices of the tracked candidates, in the order they appeared
+  std::vector<int> free_;           // pool indices not in use
+  VisuomotorRecord record_;         // the record being stored
+  cv::Mat blob_mask_;               // behind last_.blob_mask
   std::optional<double> last_sample_;
   std::optional<double> last_record_;
   Eigen::VectorXd q_h_sample_, q_a_sample_;

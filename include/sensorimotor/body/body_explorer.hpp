@@ -30,7 +30,10 @@ struct ExplorationReport {
 /// robot::Clock, so a simulation and a real robot run the same code.
 ///
 /// Targets are normalised joint positions in [−1, 1] and are mapped to each group's limits;
-/// the PID works in the groups' units (rad) and its gains are in 1/s.
+/// the PID works in the groups' units (rad) and its gains are in 1/s. Encoders are read and
+/// frames grabbed into the explorer's own storage (JointGroup::read_positions,
+/// Camera::grab_into), so once running a step allocates nothing (tests/body: a whole
+/// exploration on an allocation-free robot).
 class BodyExplorer {
  public:
   struct Params {
@@ -54,6 +57,7 @@ class BodyExplorer {
                MotorPattern& pattern, BodyDefinition& body, const Params& params);
 
   /// Runs until the memory holds target_records, duration has passed or the camera ends.
+  /// `on_frame` sees each observation (valid until the callback returns; copy it to keep it).
   ExplorationReport run(const FrameCallback& on_frame = {});
 
  private:
@@ -65,6 +69,10 @@ class BodyExplorer {
   BodyDefinition* body_;
   Params params_;
   PidController head_pid_, arm_pid_;
+  // Per-step storage, sized by the first step.
+  Eigen::VectorXd head_lo_, head_hi_, arm_lo_, arm_hi_;
+  Eigen::VectorXd head_target_, arm_target_, q_h_, q_a_;
+  robot::Frame frame_;
 };
 
 }  // namespace sensorimotor

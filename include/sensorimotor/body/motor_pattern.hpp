@@ -22,14 +22,15 @@ struct PostureTargets {
 };
 
 /// The motor intention module of 000 Fig. 3: position targets as a function of time and of the
-/// visuomotor memory. Called every command interval Δt_mc.
+/// visuomotor memory. Called every command interval Δt_mc; an implementation keeps its targets
+/// in its own storage, so that a call allocates nothing.
 class MotorPattern {
  public:
   virtual ~MotorPattern() = default;
   /// Targets at time t, s (non-decreasing between calls). `memory` holds postures in the
   /// joint units of the robot (rad); `head_limits`/`arm_limits` convert between them and the
-  /// normalised targets.
-  [[nodiscard]] virtual PostureTargets targets(double t, const VisuomotorMemory& memory) = 0;
+  /// normalised targets. The result is valid until the next call (copies are deep).
+  virtual const PostureTargets& targets(double t, const VisuomotorMemory& memory) = 0;
 };
 
 /// Rectangular or sinusoidal motion of chosen joints about home (000 Exp. 1(a)–(b), Fig. 8–9):
@@ -48,10 +49,11 @@ class PeriodicPattern final : public MotorPattern {
     void validate() const;
   };
   explicit PeriodicPattern(const Params& params);
-  [[nodiscard]] PostureTargets targets(double t, const VisuomotorMemory& memory) override;
+  const PostureTargets& targets(double t, const VisuomotorMemory& memory) override;
 
  private:
   Params params_;
+  PostureTargets current_;
 };
 
 /// Biased motor babbling (000 eq. 11, §IV-C): a new arm target every T_a / 2 and a new head
@@ -71,14 +73,24 @@ class BabblingPattern final : public MotorPattern {
     void validate() const;
   };
   explicit BabblingPattern(const Params& params);
-  [[nodiscard]] PostureTargets targets(double t, const VisuomotorMemory& memory) override;
+  BabblingPattern(const BabblingPattern& other);
+  BabblingPattern& operator=(const BabblingPattern& other);
+  ~BabblingPattern() override = default;
+  const PostureTargets& targets(double t, const VisuomotorMemory& memory) override;
 
  private:
+  // Body attraction's recall for the arm babbling: the arm posture remembered with the head
+  // posture nearest the current head target, normalised (eq. 15–17).
+  bool recall(Eigen::VectorXd& arm_mean);
+
   Params params_;
   BiasedBabbling arm_babbling_;
   BiasedBabbling head_babbling_;
   std::optional<double> arm_drawn_, head_drawn_;
   PostureTargets current_;
+  const VisuomotorMemory* memory_ = nullptr;  // the memory of the call in progress
+  Eigen::VectorXd head_q_, arm_q_;            // the recall's postures in joint units
+  BiasedBabbling::Recall recall_;             // calls recall() on this object
 };
 
 }  // namespace sensorimotor

@@ -3,13 +3,44 @@
 /// The head's image shift J_x_qh, learned from the view's own motion while the head turns
 /// (beyond 000; used by VisuomotorMemory::anticipate_compensated for Exp. 3(b)).
 
+#include <sensorimotor/core/deep_mat.hpp>
+
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <opencv2/core/hal/hal.hpp>
 
 #include <cstddef>
 #include <optional>
 
 namespace sensorimotor {
+namespace detail {
+
+/// A 2-D DFT plan of OpenCV's (cv::hal::DFT2D) for one size and direction, made on first use,
+/// so that a transform allocates nothing after it (cv::dft re-plans, and allocates, on every
+/// call). Plans are not shared: a copy makes its own on first use.
+class DftPlan {
+ public:
+  DftPlan() = default;
+  DftPlan(const DftPlan& /*other*/) {}
+  DftPlan& operator=(const DftPlan& other) {
+    if (this != &other) plan_.release();
+    return *this;
+  }
+  DftPlan(DftPlan&&) = default;
+  DftPlan& operator=(DftPlan&&) = default;
+  ~DftPlan() = default;
+
+  /// dst = DFT(src) with CV_HAL_DFT_* `flags`; src and dst CV_32F of one size, allocated
+  /// (1 or 2 channels as the flags need).
+  void run(const cv::Mat& src, cv::Mat& dst, int flags);
+
+ private:
+  cv::Ptr<cv::hal::DFT2D> plan_;
+  cv::Size size_;
+  int flags_ = 0;
+};
+
+}  // namespace detail
 
 /// Least-squares image Jacobian of a pan/tilt head, learned from how the whole view moves.
 ///
@@ -37,6 +68,10 @@ namespace sensorimotor {
 /// at 320×240, BM_ViewShiftPair). downscale = 1 by default: on the testbed with the arm moving,
 /// 2 or 4 left J_x_qh 6–10 % off (the arm's peak is no longer told apart), 1 within 0.2 %.
 /// Units: s px of the full frame; Δq_h posture units (rad on the testbed).
+///
+/// Copies are deep: a copy keeps its own previous frame and sums, so feeding one does not
+/// change what the other measures. After the first kept pair of a frame size observe()
+/// allocates nothing.
 class ViewShiftEstimator {
  public:
   struct Params {
@@ -50,10 +85,13 @@ class ViewShiftEstimator {
     void validate() const;
   };
 
+  /// Most head joints (Σ Δq_h Δq_hᵀ is head_joints² doubles).
+  static constexpr Eigen::Index max_head_joints = 1000;
+
   /// Default parameters.
-  /// \throws InvalidArgument when head_joints < 1.
+  /// \throws InvalidArgument when head_joints is outside [1, max_head_joints].
   explicit ViewShiftEstimator(Eigen::Index head_joints);
-  /// \throws InvalidArgument when head_joints < 1 or `params` is invalid.
+  /// \throws InvalidArgument when head_joints is outside [1, max_head_joints] or `params` is invalid.
   ViewShiftEstimator(Eigen::Index head_joints, const Params& params);
 
   /// One frame and the head posture read at its time. The first frame (and the first after
@@ -86,10 +124,11 @@ class ViewShiftEstimator {
  private:
   Eigen::Index head_joints_;
   Params params_;
-  cv::Mat previous_;  // last frame, full size, CV_8UC1
-  Eigen::VectorXd previous_q_;
+  DeepMat previous_;  // last frame, full size, CV_8UC1
+  Eigen::VectorXd previous_q_, dq_;
   bool has_previous_ = false;
-  cv::Mat small_[2], float_[2], window_, spectrum_[2], cross_, surface_, search_, scratch_;
+  DeepMat small_[2], float_[2], window_, spectrum_[2], cross_, surface_, search_, scratch_;
+  detail::DftPlan forward_, inverse_;
   Eigen::MatrixXd sum_sq_;  // Σ s Δqᵀ, 2 × n_h
   Eigen::MatrixXd sum_qq_;  // Σ Δq Δqᵀ, n_h × n_h
   std::size_t pairs_ = 0;

@@ -2,6 +2,7 @@
 /// \file
 /// Log-polar blob segmentation around a point (000 §III-A, eq. 4–7, Fig. 4–5).
 
+#include <sensorimotor/core/deep_mat.hpp>
 #include <sensorimotor/logpolar/opponent.hpp>
 #include <sensorimotor/logpolar/split_kernel.hpp>
 
@@ -14,21 +15,21 @@
 
 namespace sensorimotor {
 
-/// The blob LogPolarSegmenter::segment() found.
+/// The blob LogPolarSegmenter::segment() found. Copies are deep (DeepMat images, vectors).
 struct LogPolarBlob {
   cv::Point centre;              ///< log-polar origin: the requested centre rounded to a pixel
-  cv::Mat mask;                  ///< CV_8UC1 of the frame's size, 255 inside the blob
+  DeepMat mask;                  ///< CV_8UC1 of the frame's size, 255 inside the blob
   cv::Rect bbox;                 ///< bounding box of the mask, px (empty when the mask is)
   int area = 0;                  ///< pixels in the mask
-  cv::Mat image;                 ///< I_b: the frame inside bbox, BGR, black outside the mask
+  DeepMat image;                 ///< I_b: the frame inside bbox, BGR, black outside the mask
   OpponentChannel channel = OpponentChannel::I;  ///< the channel with the least error
   double error = 1.0;            ///< its normalised error Σ_θ E(ξ_s(θ)) / Σ_θ total(θ), in [0, 1]
   std::array<double, kOpponentChannels> channel_errors{};  ///< the same for every channel
   std::vector<double> border_radius;  ///< smoothed border r_s(θ_j) = exp(ξ_s(θ_j)), px, per θ row
   std::vector<int> border_bins;       ///< unsmoothed inner bins per θ row (k + 1 of the split)
   std::vector<int> valid_bins;        ///< ρ bins inside the frame per θ row
-  cv::Mat logpolar;              ///< the sampled window, CV_8UC3, θ rows × ρ columns (black outside the frame)
-  cv::Mat channel_logpolar;      ///< the chosen channel on the grid, CV_32FC1, θ rows × ρ columns
+  DeepMat logpolar;              ///< the sampled window, CV_8UC3, θ rows × ρ columns (black outside the frame)
+  DeepMat channel_logpolar;      ///< the chosen channel on the grid, CV_32FC1, θ rows × ρ columns
 };
 
 /// Segments the blob around a point on a log-polar grid (000 §III-A).
@@ -78,9 +79,16 @@ class LogPolarSegmenter {
   /// Segments the blob of `frame` around `centre`.
   /// \param frame BGR CV_8UC3.
   /// \param centre px, finite, inside the frame.
-  /// \returns the blob, valid until the next segment() call.
+  /// \returns the blob, valid until the next segment() call (copy it to keep it: copies are
+  /// deep, or use the overload below).
   /// \throws InvalidArgument on an empty or non-CV_8UC3 frame or a centre outside it.
   const LogPolarBlob& segment(const cv::Mat& frame, cv::Point2d centre);
+
+  /// The same, written into the caller-owned `out`, which the next call does not touch. Its
+  /// buffers are reused (see DeepMat): nothing is allocated once they have held blobs of the
+  /// frame's size.
+  /// \throws InvalidArgument as segment(); `out` is then unchanged.
+  void segment(const cv::Mat& frame, cv::Point2d centre, LogPolarBlob& out) { out = segment(frame, centre); }
 
   [[nodiscard]] const LogPolarBlob& blob() const { return blob_; }
   [[nodiscard]] const Params& params() const { return params_; }

@@ -82,12 +82,15 @@ inline OpponentValues opponent(float r, float g, float b, bool rectify) {
 
 inline void opponent_channels(const cv::Mat& bgr, std::array<cv::Mat, kOpponentChannels>& channels, bool rectify) {
   check::image_type(bgr, CV_8UC3, "opponent_channels", "bgr");
-  for (cv::Mat& c : channels) c.create(bgr.size(), CV_32FC1);
-  for (int y = 0; y < bgr.rows; ++y) {
-    const std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
+  // A header of its own keeps the input's pixels when `bgr` is one of `channels`: create()
+  // then reallocates it.
+  const cv::Mat input = bgr;
+  for (cv::Mat& c : channels) c.create(input.size(), CV_32FC1);
+  for (int y = 0; y < input.rows; ++y) {
+    const std::uint8_t* p = input.ptr<std::uint8_t>(y);
     float* out[kOpponentChannels];
     for (int c = 0; c < kOpponentChannels; ++c) out[c] = channels[static_cast<std::size_t>(c)].ptr<float>(y);
-    for (int x = 0; x < bgr.cols; ++x) {
+    for (int x = 0; x < input.cols; ++x) {
       const OpponentValues v = detail::opponent_unchecked(p[3 * x + 2], p[3 * x + 1], p[3 * x], rectify);
       for (int c = 0; c < kOpponentChannels; ++c) out[c][x] = v[static_cast<std::size_t>(c)];
     }

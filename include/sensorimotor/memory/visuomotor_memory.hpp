@@ -3,6 +3,8 @@
 /// Visuomotor memory: a fixed-capacity ring of records, nearest-posture recall and body
 /// anticipation (000 §III-D–E, eq. 15-20).
 
+#include <sensorimotor/core/deep_mat.hpp>
+
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -19,11 +21,12 @@ namespace sensorimotor {
 /// keeps X_s, V_s, I_b, q_h, q_a, V_a, the time and the correlation C(t) that stored it.
 /// Postures are in whatever units the caller uses consistently (000 uses joint positions
 /// normalised to [−1, 1], §IV-A); distances of eq. (17) and (20) are Euclidean in them.
+/// Copies are deep (DeepMat images).
 struct VisuomotorRecord {
   cv::Point2d salient_point;     ///< X_s, px in the frame it was seen in (x right, y down).
   double salient_speed = 0.0;    ///< V_s = |Ẋ_s|, px/s (>= 0).
-  cv::Mat body_image;            ///< I_b, a BGR crop of the frame around X_s, CV_8UC3.
-  cv::Mat body_mask;             ///< Blob pixels of the crop (nonzero = blob), CV_8UC1, size of body_image.
+  DeepMat body_image;            ///< I_b, a BGR crop of the frame around X_s, CV_8UC3.
+  DeepMat body_mask;             ///< Blob pixels of the crop (nonzero = blob), CV_8UC1, size of body_image.
   cv::Point crop_offset;         ///< Crop top-left minus cvRound(X_s), px (usually <= 0).
   Eigen::VectorXd head_posture;  ///< q_h, Params::head_joints elements.
   Eigen::VectorXd arm_posture;   ///< q_a, Params::arm_joints elements.
@@ -32,11 +35,11 @@ struct VisuomotorRecord {
   double correlation = 0.0;      ///< C(t) when stored (000 eq. 12), in [−1, 1].
 };
 
-/// The body image expected for a motor command (000 eq. 18-20, Fig. 7).
+/// The body image expected for a motor command (000 eq. 18-20, Fig. 7). Copies are deep.
 struct Anticipation {
   cv::Point2d predicted_point;    ///< X_s^p = X_s^{m_k}, px (eq. 18).
-  cv::Mat image;                  ///< I_b^p: black frame, the stored blob pixels pasted at X_s^p, CV_8UC3.
-  cv::Mat mask;                   ///< The stored blob mask pasted at the same place, CV_8UC1.
+  DeepMat image;                  ///< I_b^p: black frame, the stored blob pixels pasted at X_s^p, CV_8UC3.
+  DeepMat mask;                   ///< The stored blob mask pasted at the same place, CV_8UC1.
   std::size_t record_index = 0;   ///< k of eq. (19), 0 = oldest record.
 };
 
@@ -53,20 +56,27 @@ struct Anticipation {
 /// joint-major (each joint one contiguous row over the slots, so a search is one pass over
 /// contiguous memory that vectorises across records), and per slot image buffers that only
 /// grow, so add() allocates nothing once each slot has held a crop as large as the new one.
-/// Record images returned by record() are views into those buffers, valid until the record
-/// is forgotten or the memory destroyed; clone() them to keep them. Copies of the memory
-/// are deep.
+/// The record returned by record() is the memory's own (its images are views into those
+/// buffers), valid until the record is forgotten or the memory destroyed; a copy of it is
+/// deep (DeepMat), and record(i, out) writes one into caller-owned storage. Copies of the
+/// memory are deep.
 class VisuomotorMemory {
  public:
   /// Parameters. 000 stores 25 records per trial (Exp. 1-2) and 100 for anticipation
   /// (Exp. 3(b)); the default capacity is the latter. Joint counts default to iCub's head
   /// (neck 3 + eyes 3) and arm (shoulder 3, elbow, wrist 3) of 000 Fig. 6.
   struct Params {
-    std::size_t capacity = 100;  ///< N_l, records (>= 1).
-    Eigen::Index head_joints = 6;  ///< Size of q_h (>= 1).
-    Eigen::Index arm_joints = 7;   ///< Size of q_a (>= 1).
+    std::size_t capacity = 100;  ///< N_l, records, in [1, max_capacity].
+    Eigen::Index head_joints = 6;  ///< Size of q_h, in [1, max_joints].
+    Eigen::Index arm_joints = 7;   ///< Size of q_a, in [1, max_joints].
 
-    /// \throws InvalidArgument when a field is < 1.
+    static constexpr std::size_t max_capacity = 1000000;
+    static constexpr Eigen::Index max_joints = 1000;
+    /// Largest capacity * (head_joints + arm_joints) (the packed postures, 80 MB).
+    static constexpr std::size_t max_posture_elements = 10000000;
+
+    /// \throws InvalidArgument when a field is outside its range or capacity * (head_joints +
+    /// arm_joints) exceeds max_posture_elements.
     void validate() const;
   };
 
@@ -94,15 +104,27 @@ class VisuomotorMemory {
   /// Forgets every record (keeps the storage).
   void clear();
 
+  /// Grows every slot's image and mask buffers to hold crops up to `max_crop` (keeping the
+  /// records they hold), so that add() allocates nothing for crops that fit. BodyDefinition
+  /// reserves its log-polar window (2R + 3 px square). Allocates up to capacity × 4 bytes per
+  /// pixel of max_crop.
+  /// \throws InvalidArgument when max_crop is not positive or exceeds 4096 x 4096 px.
+  void reserve_images(cv::Size max_crop);
+
   [[nodiscard]] std::size_t size() const { return size_; }
   [[nodiscard]] std::size_t capacity() const { return params_.capacity; }
   [[nodiscard]] bool empty() const { return size_ == 0; }
   [[nodiscard]] bool full() const { return size_ == params_.capacity; }
   [[nodiscard]] const Params& params() const { return params_; }
 
-  /// Record i, 0 = oldest, size() − 1 = newest.
+  /// Record i, 0 = oldest, size() − 1 = newest; valid until it is forgotten (copies are deep).
   /// \throws InvalidArgument when i >= size().
   [[nodiscard]] const VisuomotorRecord& record(std::size_t i) const;
+
+  /// Record i copied into the caller-owned `out`, reusing its buffers (no allocation once they
+  /// are as large as the record's).
+  /// \throws InvalidArgument when i >= size(); `out` is then unchanged.
+  void record(std::size_t i, VisuomotorRecord& out) const { out = record(i); }
 
   /// k of eq. (16)-(17): the record whose head posture is nearest `q_h`; empty when the
   /// memory is empty. Allocates nothing.
@@ -123,6 +145,11 @@ class VisuomotorMemory {
   /// memory is empty.
   /// \throws InvalidArgument as nearest_head().
   [[nodiscard]] std::optional<Eigen::VectorXd> recall_arm(const Eigen::VectorXd& q_h_command) const;
+
+  /// The same into `q_a` (resized to arm_joints; no allocation when it has that size);
+  /// returns false, leaving `q_a` unchanged, when the memory is empty.
+  /// \throws InvalidArgument as nearest_head().
+  bool recall_arm(const Eigen::VectorXd& q_h_command, Eigen::VectorXd& q_a) const;
 
   /// Body anticipation, eq. (18)-(20), for the command [q_h_command, q_a_command] in a frame of
   /// `frame_size`; the pasted crop is clipped to the frame (it may fall entirely outside:

@@ -72,13 +72,17 @@ class NormalSource {
 /// (q_a^{m_k}, 0.1)} around the arm posture the visuomotor memory recalls for the drawn head
 /// target (body attraction, eq. 15-17). S_l is chosen with probability attraction_rate, and
 /// S_g whenever there is no recall or it returns nothing. Joints whose activity flag is false
-/// stay at home. Every draw consumes the same random numbers — one uniform for the mode, then
+/// stay at home. A draw allocates nothing (the recall writes into the generator's own
+/// vector). Every draw consumes the same random numbers — one uniform for the mode, then
 /// one normal per head joint and per arm joint — so two generators with the same seed give
 /// the same head targets whatever their attraction rate or masks.
 class BiasedBabbling {
  public:
-  /// The recall of body attraction: head target → remembered arm posture, or nothing.
-  using Recall = std::function<std::optional<Eigen::VectorXd>(const Eigen::VectorXd& head_target)>;
+  /// The recall of body attraction: writes the arm posture remembered for `head_target`
+  /// (normalised, arm_home's size) into `arm_mean` and returns true, or returns false when
+  /// nothing is remembered. `arm_mean` arrives with arm_home's size, so writing it allocates
+  /// nothing.
+  using Recall = std::function<bool(const Eigen::VectorXd& head_target, Eigen::VectorXd& arm_mean)>;
 
   /// Parameters; σ's, command interval and modes are 000's (§IV-A–C, Table II). Home postures
   /// are the robot's; the attraction rate default is the lowest rate 000 found to speed up
@@ -131,19 +135,21 @@ class BiasedBabbling {
     current_.head = params_.head_home;
     current_.arm = params_.arm_home;
     head_ = params_.head_home;
+    recalled_ = params_.arm_home;
   }
 
-  /// A new target from S_g (no memory to recall from).
-  BabblingTarget next() {
+  /// A new target from S_g (no memory to recall from); valid until the next draw (copies are
+  /// deep).
+  const BabblingTarget& next() {
     draw(nullptr);
     return current_;
   }
 
-  /// A new target: S_l with probability attraction_rate, its arm mean `recall(head target)`;
-  /// S_g otherwise or when the recall is empty (or holds no function).
-  /// \throws InvalidArgument when the recall returns a posture of the wrong size or with a
+  /// A new target: S_l with probability attraction_rate, its arm mean what `recall(head
+  /// target)` writes; S_g otherwise or when the recall returns false (or holds no function).
+  /// \throws InvalidArgument when the recall writes a posture of the wrong size or with a
   /// non-finite element.
-  BabblingTarget next(const Recall& recall) {
+  const BabblingTarget& next(const Recall& recall) {
     draw(recall ? &recall : nullptr);
     return current_;
   }
@@ -186,12 +192,12 @@ class BiasedBabbling {
                      ? std::clamp(params_.head_home[i] + params_.head_sigma * z, -1.0, 1.0)  // eq. (11)
                      : params_.head_home[i];
     }
-    std::optional<Eigen::VectorXd> recalled;
+    bool recalled = false;
     if (attract && recall != nullptr) {
-      recalled = (*recall)(head_);  // eq. (15)-(17) through the caller's memory
+      recalled = (*recall)(head_, recalled_);  // eq. (15)-(17) through the caller's memory
       if (recalled) {
-        check::vector_size(*recalled, params_.arm_home.size(), "BiasedBabbling::next", "recall result");
-        check::finite(*recalled, "BiasedBabbling::next", "recall result");
+        check::vector_size(recalled_, params_.arm_home.size(), "BiasedBabbling::next", "recall result");
+        check::finite(recalled_, "BiasedBabbling::next", "recall result");
       }
     }
     current_.head.swap(head_);
@@ -199,7 +205,7 @@ class BiasedBabbling {
     const double sigma = recalled ? params_.arm_sigma_local : params_.arm_sigma_global;
     for (Eigen::Index i = 0; i < current_.arm.size(); ++i) {
       const double z = random_.normal();
-      const double mean = recalled ? (*recalled)[i] : params_.arm_home[i];
+      const double mean = recalled ? recalled_[i] : params_.arm_home[i];
       current_.arm[i] = active(params_.arm_active, i) ? std::clamp(mean + sigma * z, -1.0, 1.0)  // eq. (11)
                                                       : params_.arm_home[i];
     }
@@ -208,7 +214,8 @@ class BiasedBabbling {
   Params params_;
   detail::NormalSource random_;
   BabblingTarget current_;
-  Eigen::VectorXd head_;  // the head target being drawn (current_ is left intact if the recall is bad)
+  Eigen::VectorXd head_;      // the head target being drawn (current_ is left intact if the recall is bad)
+  Eigen::VectorXd recalled_;  // what the recall wrote
   std::optional<double> last_time_, drawn_at_;
 };
 

@@ -29,19 +29,37 @@ inline void check_limits(const Eigen::VectorXd& q, const Eigen::VectorXd& q_min,
 }  // namespace detail
 
 /// n = 2 (q − q_min) / (q_max − q_min) − 1: −1 at the lower limit, +1 at the upper (000 §IV-A).
-/// Positions outside the limits map outside [−1, 1] (no clamping). q in rad (or m).
+/// Positions outside the limits map outside [−1, 1] (no clamping). q in rad (or m). Written
+/// into `n` (resized to q's size; no allocation when it has it).
 /// \throws InvalidArgument when the sizes differ, a value is not finite or q_min >= q_max somewhere.
-inline Eigen::VectorXd normalize(const Eigen::VectorXd& q, const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max) {
+inline void normalize(const Eigen::VectorXd& q, const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
+                      Eigen::VectorXd& n) {
   detail::check_limits(q, q_min, q_max, "normalize", "q");
-  return (2.0 * (q - q_min).array() / (q_max - q_min).array() - 1.0).matrix();
+  n = (2.0 * (q - q_min).array() / (q_max - q_min).array() - 1.0).matrix();
 }
 
-/// q = q_min + (n + 1)(q_max − q_min) / 2, the inverse of normalize().
+/// The same, returning a new vector.
+inline Eigen::VectorXd normalize(const Eigen::VectorXd& q, const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max) {
+  Eigen::VectorXd n;
+  normalize(q, q_min, q_max, n);
+  return n;
+}
+
+/// q = q_min + (n + 1)(q_max − q_min) / 2, the inverse of normalize(), written into `q`
+/// (resized to n's size; no allocation when it has it).
 /// \throws InvalidArgument as normalize().
+inline void denormalize(const Eigen::VectorXd& n, const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
+                        Eigen::VectorXd& q) {
+  detail::check_limits(n, q_min, q_max, "denormalize", "n");
+  q = (q_min.array() + 0.5 * (n.array() + 1.0) * (q_max - q_min).array()).matrix();
+}
+
+/// The same, returning a new vector.
 inline Eigen::VectorXd denormalize(const Eigen::VectorXd& n, const Eigen::VectorXd& q_min,
                                    const Eigen::VectorXd& q_max) {
-  detail::check_limits(n, q_min, q_max, "denormalize", "n");
-  return (q_min.array() + 0.5 * (n.array() + 1.0) * (q_max - q_min).array()).matrix();
+  Eigen::VectorXd q;
+  denormalize(n, q_min, q_max, q);
+  return q;
 }
 
 }  // namespace sensorimotor

@@ -37,6 +37,9 @@ class PidController {
     Eigen::VectorXd max_velocity;  ///< |q̇^c| bound per joint (> 0; +inf = none), rad/s.
     std::size_t integral_window = 5;  ///< W, errors summed (>= 1): 100 ms (Δt_mc) at Δt_mx = 20 ms, 000 Table II.
 
+    /// Largest error ring, joints × W elements (80 MB).
+    static constexpr std::size_t max_window_elements = 10000000;
+
     /// Every joint the same gains.
     static Params uniform(Eigen::Index joints, double kp, double ki, double kd, double max_velocity,
                           std::size_t integral_window = 5) {
@@ -50,7 +53,8 @@ class PidController {
     }
 
     /// \throws InvalidArgument when there are no joints, the vectors differ in size, a gain is
-    /// negative or not finite, a max_velocity is not > 0 (NaN included), or integral_window is 0.
+    /// negative or not finite, a max_velocity is not > 0 (NaN included), or integral_window is 0
+    /// or joints × integral_window exceeds max_window_elements.
     void validate() const {
       constexpr const char* f = "PidController::Params::validate";
       check::at_least(kp.size(), 1, f, "kp size");
@@ -65,7 +69,11 @@ class PidController {
           check::fail(f, "max_velocity[" + std::to_string(i) + "]", "must be > 0", check::to_text(max_velocity[i]));
         }
       }
-      check::at_least(static_cast<long long>(integral_window), 1, f, "integral_window");
+      const std::size_t most = max_window_elements / static_cast<std::size_t>(kp.size());
+      if (integral_window < 1 || integral_window > most) {
+        check::fail(f, "integral_window", "must be in [1, " + std::to_string(most) + "] for " + std::to_string(kp.size()) + " joints",
+                    std::to_string(integral_window));
+      }
     }
   };
 
@@ -103,6 +111,13 @@ class PidController {
     }
     has_previous_ = true;
     return command_;
+  }
+
+  /// The same, written into the caller-owned `command` (resized to joints(); no allocation
+  /// when it has that size).
+  /// \throws InvalidArgument as update(); `command` is then unchanged.
+  void update(const Eigen::VectorXd& target, const Eigen::VectorXd& measured, Eigen::VectorXd& command) {
+    command = update(target, measured);
   }
 
   /// Forgets the error history.

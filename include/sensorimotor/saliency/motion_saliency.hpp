@@ -101,18 +101,26 @@ class MotionSaliency {
   /// grey image: no fresh point, zero mass. Later frames must have the first frame's size.
   /// \param frame BGR CV_8UC3.
   /// \param stamp its time, s: finite and greater than the previous frame's.
-  /// \returns the result, valid until the next update() or reset().
+  /// \returns the result, valid until the next update() or reset() (copies are deep, or use
+  /// the overload below).
   /// \throws InvalidArgument on an empty, non-CV_8UC3 or differently sized frame, a
   /// non-finite stamp, or a stamp not after the previous one.
   const SaliencyResult& update(const cv::Mat& frame, double stamp);
 
+  /// The same, written into the caller-owned `out` (its region vector is reused: no allocation
+  /// once it has held max_regions regions).
+  /// \throws InvalidArgument as update(); `out` is then unchanged.
+  void update(const cv::Mat& frame, double stamp, SaliencyResult& out) { out = update(frame, stamp); }
+
   /// The last result (default-constructed before the first update()).
   [[nodiscard]] const SaliencyResult& result() const { return result_; }
 
-  /// I_f of the last frame, CV_8UC1 (zero after the first frame; empty before any).
+  /// I_f of the last frame, CV_8UC1 (zero after the first frame; empty before any); a view of
+  /// the saliency's buffer, overwritten by the next update().
   [[nodiscard]] const cv::Mat& difference() const { return diff_; }
 
-  /// I_g of the last frame, CV_8UC1 (empty before the first frame).
+  /// I_g of the last frame, CV_8UC1 (empty before the first frame); overwritten by the update
+  /// after next (the two grey images alternate).
   [[nodiscard]] const cv::Mat& gray() const { return gray_[current_]; }
 
   /// Cell moments of the last frame (see detail::MotionCells).

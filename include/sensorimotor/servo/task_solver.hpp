@@ -147,7 +147,9 @@ inline const JointVector& TaskSolver::solve(const Eigen::Ref<const Eigen::Matrix
       const double f = inverse_factor(sigma[i]);
       y_[i] *= f;
       ++rank_;
-      damping_ = std::sqrt(std::max(0.0, sigma[i] / f - sigma[i] * sigma[i]));
+      // λ(σ) itself (recovering it from f as sqrt(σ/f − σ²) cancels: ~1.4 for an undamped σ = 1e8).
+      const double r = params_.damping_band > 0.0 && sigma[i] < params_.damping_band ? sigma[i] / params_.damping_band : 1.0;
+      damping_ = params_.max_damping * std::sqrt(1.0 - r * r);
     } else {
       y_[i] = 0.0;
     }

@@ -52,6 +52,12 @@ inline void check_angles(const ViewAngles& a, const char* fn) {
   check::finite(a.rotation, fn, "angles.rotation");
 }
 
+// atan2 into (−π, π]: it returns −π for y = −0 (or y < 0 too small to move off −π) and x < 0.
+inline double half_open_atan2(double y, double x) {
+  const double a = std::atan2(y, x);
+  return a == -3.141592653589793 ? 3.141592653589793 : a;
+}
+
 }  // namespace detail
 
 inline ViewAngles view_angles(const Eigen::Matrix3d& R) {
@@ -67,11 +73,11 @@ inline ViewAngles view_angles(const Eigen::Matrix3d& R) {
   const double cos_b = std::hypot(R(0, 0), R(1, 0));
   out.azimuth = std::atan2(-R(2, 0), cos_b);
   if (cos_b > 1e-10) {
-    out.elevation = std::atan2(R(2, 1), R(2, 2));
-    out.rotation = std::atan2(R(1, 0), R(0, 0));
+    out.elevation = detail::half_open_atan2(R(2, 1), R(2, 2));
+    out.rotation = detail::half_open_atan2(R(1, 0), R(0, 0));
   } else {  // b = ±π/2: R01 = ±sin(a ∓ c), R11 = cos(a ∓ c); report c = 0
     const double sin_b = -R(2, 0) > 0.0 ? 1.0 : -1.0;
-    out.elevation = std::atan2(sin_b * R(0, 1), R(1, 1));
+    out.elevation = detail::half_open_atan2(sin_b * R(0, 1), R(1, 1));
     out.rotation = 0.0;
   }
   return out;

@@ -104,7 +104,8 @@ class ViewController {
   /// One control cycle. \param q current joint positions, rad (size n; outside the limits
   /// the avoidance saturates, see joint_limit_avoidance()).
   /// \throws InvalidArgument on wrong sizes, NaN/Inf, a singular A, p at or behind the camera,
-  ///         size <= 0 (DepthLaw::size) or goal.depth <= 0.
+  ///         size <= 0 (DepthLaw::size) or goal.depth <= 0, or when finite arguments overflow
+  ///         the task matrix or error (e.g. entries near 1e300).
   const ViewCommand& step(const ViewObservation& observation, const ViewGoal& goal,
                           const Eigen::Ref<const Eigen::Matrix3Xd>& J_pos,
                           const Eigen::Ref<const Eigen::Matrix3Xd>& J_rot,
@@ -255,6 +256,10 @@ inline const ViewCommand& ViewController::step(const ViewObservation& observatio
     command_.q_n.setZero();
   }
 
+  // Finite arguments can still overflow the task (huge gains, Jacobians or image errors):
+  // reported here, in step's terms, rather than by the solver.
+  detail::check_finite_matrix(J_, fn, "task matrix (from observation, J_pos, J_rot)");
+  detail::check_finite_matrix(e, fn, "task error (from observation, goal, gains)");
   command_.dq = solver_.solve(J_, e, command_.q_n);  // eq. (7) / (11)
   command_.rows = m;
   command_.rank = solver_.rank();

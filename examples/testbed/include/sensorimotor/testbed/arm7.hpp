@@ -127,8 +127,8 @@ class SimulatedJoints final : public robot::JointGroup {
   SimulatedJoints(Eigen::VectorXd q0, Eigen::VectorXd lower, Eigen::VectorXd upper);
 
   [[nodiscard]] Eigen::Index size() const override { return q_.size(); }
-  [[nodiscard]] Eigen::VectorXd positions() const override { return q_; }
-  [[nodiscard]] Eigen::VectorXd velocities() const override { return achieved_; }
+  void read_positions(Eigen::VectorXd& q) const override { q = q_; }
+  void read_velocities(Eigen::VectorXd& dq) const override { dq = achieved_; }
   [[nodiscard]] Eigen::VectorXd lower_limits() const override { return lower_; }
   [[nodiscard]] Eigen::VectorXd upper_limits() const override { return upper_; }
 

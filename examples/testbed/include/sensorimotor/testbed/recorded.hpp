@@ -14,14 +14,15 @@
 
 namespace sensorimotor::testbed {
 
-/// A Camera replaying frames in order; grab() returns std::nullopt after the last one.
+/// A Camera replaying frames in order (copied into the caller's frame); grab_into() returns
+/// false after the last one.
 class RecordedCamera final : public robot::Camera {
  public:
   /// \param frames at least one frame; all CV_8UC3 of one size, stamps strictly increasing.
   /// \throws InvalidArgument otherwise.
   explicit RecordedCamera(std::vector<robot::Frame> frames);
 
-  [[nodiscard]] std::optional<robot::Frame> grab() override;
+  bool grab_into(robot::Frame& frame) override;
   [[nodiscard]] cv::Size size() const override { return size_; }
 
   /// Number of frames not yet grabbed.
@@ -50,8 +51,8 @@ struct JointCommand {
 /// A JointGroup whose encoders replay a recorded trajectory and which logs the commands it
 /// receives instead of obeying them.
 ///
-/// positions() is the piecewise-linear interpolation of the samples at clock.now() (held
-/// constant before the first and after the last sample); velocities() is the slope of the
+/// read_positions() is the piecewise-linear interpolation of the samples at clock.now() (held
+/// constant before the first and after the last sample); read_velocities() is the slope of the
 /// segment containing clock.now() (zero outside the recording).
 class RecordedJointGroup final : public robot::JointGroup {
  public:
@@ -64,8 +65,8 @@ class RecordedJointGroup final : public robot::JointGroup {
                      Eigen::VectorXd lower, Eigen::VectorXd upper);
 
   [[nodiscard]] Eigen::Index size() const override { return lower_.size(); }
-  [[nodiscard]] Eigen::VectorXd positions() const override;
-  [[nodiscard]] Eigen::VectorXd velocities() const override;
+  void read_positions(Eigen::VectorXd& q) const override;
+  void read_velocities(Eigen::VectorXd& dq) const override;
   [[nodiscard]] Eigen::VectorXd lower_limits() const override { return lower_; }
   [[nodiscard]] Eigen::VectorXd upper_limits() const override { return upper_; }
   void command_positions(const Eigen::VectorXd& q) override;
