@@ -34,7 +34,7 @@ bool params_valid(const BodyDefinition::Params& p) {
                       p.memory.arm_joints <= M::max_joints &&
                       p.memory.capacity * static_cast<std::size_t>(p.memory.head_joints + p.memory.arm_joints) <=
                           M::max_posture_elements;
-  return memory && p.window >= 2 && std::isfinite(p.sampling_interval) &&
+  return memory && p.window >= 2 && p.window <= sm::SlidingPearson::Params::max_window && std::isfinite(p.sampling_interval) &&
          p.sampling_interval > 0.0 && p.threshold >= -1.0 && p.threshold <= 1.0 && ge0(p.head_still_speed) &&
          ge0(p.min_arm_speed) && ge0(p.min_record_interval) && ge0(p.rest_arm_speed) && ge0(p.rest_image_speed) &&
          p.min_blob_pixels >= 1 && p.max_blob_error >= 0.0 && p.max_blob_error <= 1.0 && ge0(p.border_margin) &&
@@ -83,6 +83,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     p.max_blob_error = in.number(0.0, 1.0);
     p.border_margin = in.number(0.0, 20.0);
     p.learn_view_shift = in.boolean();
+  }
+  if (params_valid(p) && p.window > 64) {
+    // Valid but slow (every candidate refills a window of up to a million): validate() only.
+    fz::require(fz::attempt([&] { p.validate(); }), "Params::validate accepts valid Params");
+    return 0;
   }
   std::optional<BodyDefinition> body;
   const bool constructed = fz::attempt([&] { body.emplace(p); });
@@ -133,7 +138,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const bool postures_ok = q_h.size() == nh && q_a.size() == na && fz::all_finite(q_h) && fz::all_finite(q_a);
     const bool frame_ok = !frame.empty() && frame.type() == CV_8UC3 && std::isfinite(t) &&
-                          (!have || (frame.size() == have_size && t > last_stamp));
+                          (!have || (frame.size() == have_size && t - last_stamp >= 1e-9));
     const sm::BodyObservation* o = nullptr;
     const bool ok = fz::attempt([&] { o = &body->observe(frame, t, q_h, q_a); },
                                 {"BodyDefinition::observe", "MotionSaliency::update"});

@@ -60,6 +60,13 @@ template <typename Derived>
   return true;
 }
 
+// A number for a message, %.6g.
+inline std::string text(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
+}
+
 // SENSORIMOTOR_FUZZ_VERBOSE=1 prints every InvalidArgument a target accepts (to triage a
 // crash input: what was rejected before the violation).
 inline bool verbose() {

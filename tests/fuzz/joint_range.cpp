@@ -2,7 +2,8 @@
 //
 // Positions and limits of any sizes and values (NaN, ±Inf, the extremes of double, limits
 // equal or crossed, ranges that overflow). Contract: InvalidArgument exactly when the sizes
-// differ, a value is not finite or q_min >= q_max somewhere; otherwise a finite vector of
+// differ, a value is not finite, q_min >= q_max somewhere or a result exceeds double's range
+// (computed in long double); otherwise a finite vector of
 // the input's size equal to the affine map of 000 §IV-A, and denormalize(normalize(q)) = q
 // (to rounding) where the numbers are moderate.
 
@@ -12,6 +13,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <string>
 
 namespace fz = sensorimotor::fuzz;
 namespace sm = sensorimotor;
@@ -29,11 +32,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (Eigen::Index i = 0; valid && i < q.size(); ++i) valid = q_min[i] < q_max[i];
   const bool inverse = in.boolean();
 
+  // The map in long double; a valid call fails only when a result exceeds double's range.
+  bool representable = true;
+  for (Eigen::Index i = 0; valid && i < q.size(); ++i) {
+    const long double lo = q_min[i], hi = q_max[i], x = q[i];
+    const long double v = inverse ? lo + 0.5L * (x + 1.0L) * (hi - lo) : 2.0L * (x - lo) / (hi - lo) - 1.0L;
+    representable = representable && std::abs(v) <= static_cast<long double>(std::numeric_limits<double>::max());
+  }
   Eigen::VectorXd out;
-  const bool ok = inverse ? fz::attempt([&] { out = sm::denormalize(q, q_min, q_max); }, {"denormalize"})
-                          : fz::attempt([&] { out = sm::normalize(q, q_min, q_max); }, {"normalize"});
-  fz::require(ok == valid, "normalize/denormalize throw exactly on sizes that differ, non-finite values or q_min >= q_max");
-  if (!ok) return 0;
+  std::string message;
+  const bool ok = inverse ? fz::attempt([&] { out = sm::denormalize(q, q_min, q_max); }, {"denormalize"}, &message)
+                          : fz::attempt([&] { out = sm::normalize(q, q_min, q_max); }, {"normalize"}, &message);
+  fz::require(ok == (valid && representable),
+              "normalize/denormalize throw exactly on sizes that differ, non-finite values, q_min >= q_max or a result "
+              "beyond double's range");
+  if (!ok) {
+    if (valid) fz::require(message.find("must map to a finite") != std::string::npos, "an overflow says so", message);
+    return 0;
+  }
   fz::require(out.size() == q.size(), "the result has the input's size");
   fz::require(fz::all_finite(out), "the result is finite");
   for (Eigen::Index i = 0; i < q.size(); ++i) {

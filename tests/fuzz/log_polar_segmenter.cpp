@@ -25,6 +25,7 @@ namespace {
 
 bool params_valid(const LogPolarSegmenter::Params& p) {
   return std::isfinite(p.radius) && p.radius > 1.0 && p.radius <= 16000.0 && p.rho_bins >= 4 && p.theta_bins >= 8 &&
+         static_cast<long long>(p.rho_bins) * p.theta_bins <= (1LL << 20) &&
          p.smoothing >= 0 && 2LL * p.smoothing < p.theta_bins;
 }
 
@@ -53,33 +54,29 @@ void check_blob(const LogPolarSegmenter& seg, const sensorimotor::LogPolarBlob& 
   fz::require(&b == &seg.blob(), "segment returns blob()");
   fz::require(b.centre.x >= 0 && b.centre.y >= 0 && b.centre.x < frame.cols && b.centre.y < frame.rows,
               "the blob's centre is a pixel of the frame");
-  fz::require(std::abs(b.centre.x - centre.x) <= 0.5 + 1e-9 && std::abs(b.centre.y - centre.y) <= 0.5 + 1e-9,
-              "the blob's centre is the requested centre rounded");
+  // Rounded, and kept inside: a centre in (w - 0.5, w) rounds to w - 1.
+  fz::require(b.centre.x == std::min(frame.cols - 1, static_cast<int>(std::lround(centre.x))) &&
+                  b.centre.y == std::min(frame.rows - 1, static_cast<int>(std::lround(centre.y))),
+              "the blob's centre is the requested centre rounded (into the frame)");
   fz::require(b.mask.type() == CV_8UC1 && b.mask.size() == frame.size(), "mask is CV_8UC1 of the frame's size");
-  int area = 0;
+  // (Whole-image checks through OpenCV, which is not instrumented: exec/s stays high.)
+  cv::Mat not_binary;
+  cv::inRange(b.mask, 1, 254, not_binary);
+  fz::require(cv::countNonZero(not_binary) == 0, "mask values are 0 or 255");
+  const int area = cv::countNonZero(b.mask);
   cv::Rect box;
-  int x0 = frame.cols, y0 = frame.rows, x1 = -1, y1 = -1;
-  for (int y = 0; y < frame.rows; ++y) {
-    const auto* m = b.mask.ptr<std::uint8_t>(y);
-    for (int x = 0; x < frame.cols; ++x) {
-      fz::require(m[x] == 0 || m[x] == 255, "mask values are 0 or 255");
-      if (m[x] == 0) continue;
-      ++area;
-      x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
-    }
+  if (area > 0) {
+    cv::Mat points;
+    cv::findNonZero(b.mask, points);
+    box = cv::boundingRect(points);
   }
-  if (area > 0) box = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
   fz::require(b.area == area, "area = pixels in the mask");
   fz::require(b.bbox == box, "bbox = bounding box of the mask (empty when the mask is)");
   fz::require(b.image.type() == CV_8UC3 && b.image.size() == box.size(), "I_b is CV_8UC3 of the box's size");
-  for (int y = 0; y < box.height; ++y) {
-    const auto* m = b.mask.ptr<std::uint8_t>(box.y + y);
-    const auto* f = frame.ptr<cv::Vec3b>(box.y + y);
-    const auto* im = b.image.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < box.width; ++x) {
-      const cv::Vec3b expected = m[box.x + x] != 0 ? f[box.x + x] : cv::Vec3b(0, 0, 0);
-      fz::require(im[x] == expected, "I_b is the frame inside the box, black outside the mask");
-    }
+  if (area > 0) {
+    cv::Mat expected(box.size(), CV_8UC3, cv::Scalar::all(0));
+    frame(box).copyTo(expected, b.mask(box));
+    fz::require(fz::same_pixels(b.image, expected), "I_b is the frame inside the box, black outside the mask");
   }
   const int channel = static_cast<int>(b.channel);
   fz::require(channel >= 0 && channel < sensorimotor::kOpponentChannels, "channel is one of R, G, B, Y, I");
@@ -105,14 +102,12 @@ void check_blob(const LogPolarSegmenter& seg, const sensorimotor::LogPolarBlob& 
               "the log-polar window is CV_8UC3, theta rows x rho columns");
   fz::require(b.channel_logpolar.type() == CV_32FC1 && b.channel_logpolar.rows == nt && b.channel_logpolar.cols == nr,
               "the channel window is CV_32FC1, theta rows x rho columns");
+  fz::require(cv::checkRange(b.channel_logpolar, true, nullptr, -256.0, 256.0), "channel samples are finite grey levels");
   for (int j = 0; j < nt; ++j) {
-    const auto* row = b.channel_logpolar.ptr<float>(j);
-    const auto* px = b.logpolar.ptr<cv::Vec3b>(j);
-    for (int i = 0; i < nr; ++i) {
-      fz::require(std::isfinite(row[i]) && row[i] >= -256.0f && row[i] <= 256.0f, "channel samples are finite grey levels");
-      if (i >= b.valid_bins[static_cast<std::size_t>(j)]) {
-        fz::require(px[i] == cv::Vec3b(0, 0, 0), "the window is black outside the frame");
-      }
+    const int valid = b.valid_bins[static_cast<std::size_t>(j)];
+    if (valid < nr) {
+      const cv::Mat outside = b.logpolar.row(j).colRange(valid, nr);
+      fz::require(cv::countNonZero(outside.reshape(1)) == 0, "the window is black outside the frame");
     }
   }
 }
@@ -128,6 +123,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     p.theta_bins = in.count_int(8, 96);
     p.smoothing = in.count_int(0, 6);
     p.rectify = in.boolean();
+  }
+  if (params_valid(p) && static_cast<long long>(p.rho_bins) * p.theta_bins > 16384) {
+    // Valid but slow to build (up to 2^20 grid samples): validate() only, to keep exec/s high.
+    fz::require(fz::attempt([&] { p.validate(); }), "Params::validate accepts a valid grid");
+    return 0;
   }
   std::optional<LogPolarSegmenter> seg;
   const bool constructed = fz::attempt([&] { seg.emplace(p); }, {"LogPolarSegmenter::Params"});
@@ -151,6 +151,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       frame = seg->blob().logpolar;  // the previous call's sampled window
     }
     const cv::Point2d centre = centre_for(in, frame.size());
+    if (fz::verbose()) std::fprintf(stderr, "segment source %d, frame %dx%d, centre (%g, %g)\n", source, frame.cols, frame.rows, centre.x, centre.y);
     const cv::Mat before = frame.clone();
     const bool valid = !frame.empty() && frame.type() == CV_8UC3 && std::isfinite(centre.x) && std::isfinite(centre.y) &&
                        centre.x >= 0.0 && centre.y >= 0.0 && centre.x < frame.cols && centre.y < frame.rows;

@@ -2,13 +2,13 @@
 // (logpolar/opponent.hpp) and two_level_split() (logpolar/two_level_split.hpp).
 //
 // opponent: any floats (NaN, ±Inf, FLT_MAX, denormals). InvalidArgument exactly when one is
-// not finite; otherwise five finite channels equal (to float rounding) to the formulas of
+// not finite or beyond ±1e30; otherwise five finite channels equal (to float rounding) to the formulas of
 // 000 §III-A, the colour channels >= 0 when rectified.
 // opponent_channels: any image and any prior content of the five outputs, including the
 // input being one of them. InvalidArgument exactly on an empty or non-CV_8UC3 image;
 // otherwise five CV_32FC1 images of its size holding opponent() of every pixel.
 // two_level_split: any n (negative, 0, 1, … 300), a null pointer, any values. InvalidArgument
-// exactly when the pointer is null, n < 2 or a value is not finite; otherwise k in [0, n − 2],
+// exactly when the pointer is null, n < 2 or a value is not finite or beyond ±1e100; otherwise k in [0, n − 2],
 // 0 <= error <= total, both finite, and the error equals the brute-force minimum of eq. (7).
 
 #include "fuzz_support.hpp"
@@ -31,8 +31,8 @@ void fuzz_opponent(fz::Input& in) {
   const bool rectify = in.boolean();
   sm::OpponentValues v{};
   const bool ok = fz::attempt([&] { v = sm::opponent(r, g, b, rectify); }, {"opponent"});
-  fz::require(ok == (std::isfinite(r) && std::isfinite(g) && std::isfinite(b)),
-              "opponent throws exactly when r, g or b is not finite");
+  const auto bounded = [](float v) { return std::abs(static_cast<double>(v)) <= 1e30; };  // NaN fails too
+  fz::require(ok == (bounded(r) && bounded(g) && bounded(b)), "opponent throws exactly when r, g or b is not in [-1e30, 1e30]");
   if (!ok) return;
   for (float c : v) fz::require(std::isfinite(c), "opponent channels are finite");
   // The formulas of 000 §III-A in double precision.
@@ -98,10 +98,11 @@ void fuzz_two_level_split(fz::Input& in) {
   const bool null = in.chance(8);
   const double* pointer = null ? nullptr : values.data();
   bool finite = true;
-  for (double v : values) finite = finite && std::isfinite(v);
+  for (double v : values) finite = finite && std::isfinite(v) && std::abs(v) <= 1e100;
   sm::TwoLevelSplit s;
   const bool ok = fz::attempt([&] { s = sm::two_level_split(pointer, n); }, {"two_level_split"});
-  fz::require(ok == (!null && n >= 2 && finite), "two_level_split throws exactly on null, n < 2 or a non-finite value");
+  fz::require(ok == (!null && n >= 2 && finite),
+              "two_level_split throws exactly on null, n < 2 or a value that is not finite or beyond 1e100");
   if (!ok) return;
   fz::require(s.last_inner >= 0 && s.last_inner <= n - 2, "last_inner in [0, n - 2]");
   fz::require(std::isfinite(s.error) && std::isfinite(s.total), "error and total are finite");

@@ -26,7 +26,8 @@ bool params_valid(const MotionSaliency::Params& p) {
   const auto finite_ge0 = [](double v) { return std::isfinite(v) && v >= 0.0; };
   const auto finite_gt0 = [](double v) { return std::isfinite(v) && v > 0.0; };
   return finite_ge0(p.min_mean_difference) && p.noise_floor >= 0 && p.noise_floor <= 254 && p.max_regions >= 0 &&
-         finite_gt0(p.region_cell_mean) && p.region_link >= 0 && p.region_min_cells >= 1 &&
+         p.max_regions <= 256 && finite_gt0(p.region_cell_mean) && p.region_link >= 0 && p.region_link <= 100 &&
+         p.region_min_cells >= 1 &&
          finite_gt0(p.region_gate) && p.region_hold_frames >= 0;
 }
 
@@ -172,7 +173,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const cv::Mat before = frame.clone();
     const bool valid = !frame.empty() && frame.type() == CV_8UC3 && std::isfinite(stamp) &&
-                       (!have || (frame.size() == have_size && stamp > last_stamp));
+                       (!have || (frame.size() == have_size && stamp - last_stamp >= 1e-9));
     const sensorimotor::SaliencyResult* result = nullptr;
     const bool ok = fz::attempt([&] { result = &saliency->update(frame, stamp); }, {"MotionSaliency::update"});
     fz::require(ok == valid, "update throws exactly on a bad frame or stamp");

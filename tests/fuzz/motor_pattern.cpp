@@ -73,7 +73,9 @@ void fuzz_periodic(fz::Input& in) {
       if (!p.arm_active.empty() && !p.arm_active[static_cast<std::size_t>(j)]) {
         fz::require(out.arm[j] == p.arm_home[j], "an inactive arm joint stays home");
       } else {
-        fz::require(std::abs(out.arm[j] - p.arm_home[j]) <= p.amplitude * (1 + 1e-12), "an active joint moves by at most A");
+        // (home + A wave rounds: up to half an ulp of home more than A.)
+        fz::require(std::abs(out.arm[j] - p.arm_home[j]) <= p.amplitude * (1 + 1e-12) + 1e-16,
+                    "an active joint moves by at most A");
       }
     }
   }

@@ -20,6 +20,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 
 namespace fz = sensorimotor::fuzz;
 namespace sv = sensorimotor::servo;
@@ -80,8 +81,13 @@ void fuzz_projection(fz::Input& in) {
   const bool ok = fz::attempt([&] { uv = sv::project(A, p); }, {"project"});
   if (!finite) fz::require(!ok, "project throws on a non-finite A or p");
   sv::ImageJacobian J;
-  const bool ok_j = fz::attempt([&] { J = sv::image_jacobian(A, p); }, {"image_jacobian"});
-  fz::require(ok == ok_j, "image_jacobian throws exactly when project does");
+  std::string message;
+  const bool ok_j = fz::attempt([&] { J = sv::image_jacobian(A, p); }, {"image_jacobian"}, &message);
+  fz::require(ok || !ok_j, "image_jacobian throws whenever project does");
+  if (ok && !ok_j) {
+    fz::require(message.find("finite image Jacobian") != std::string::npos,
+                "image_jacobian throws beyond project only when a derivative exceeds double's range", message);
+  }
   Eigen::Vector3d C;
   const bool ok_c = fz::attempt([&] { C = sv::camera_centre(A); }, {"camera_centre"});
   if (!finite_all(A)) fz::require(!ok_c, "camera_centre throws on a non-finite A");
@@ -98,11 +104,14 @@ void fuzz_projection(fz::Input& in) {
   fz::require(h.z() > 0.0, "a projected point has s > 0");
   fz::require(fz::near(uv.x() * h.z(), h.x(), 1e-9) && fz::near(uv.y() * h.z(), h.y(), 1e-9), "s [u v 1] = A [p; 1] (eq. 1)");
   fz::require(fz::all_finite(J), "J_im is finite");
-  // J_im (p − C) = 0: a move along the ray does not move the pixel.
-  if (fz::all_finite(C)) {
+  // J_im (p − C) = 0: a move along the ray does not move the pixel (where the products fit double).
+  if (fz::all_finite(C) && fz::max_abs(p - C) < 1e150 && fz::max_abs(J) < 1e150) {
     const Eigen::Vector3d ray = p - C;
     const double scale = J.cwiseAbs().maxCoeff() * ray.cwiseAbs().maxCoeff();
-    fz::require((J * ray).cwiseAbs().maxCoeff() <= 1e-6 * (1e-300 + scale), "J_im (p - C) = 0");
+    fz::require((J * ray).cwiseAbs().maxCoeff() <= 1e-6 * (1e-300 + scale), "J_im (p - C) = 0",
+                "|J ray| " + fz::text((J * ray).cwiseAbs().maxCoeff()) + ", scale " + fz::text(scale) + ", |C| " + fz::text(C.norm()) +
+                    ", |p| " + fz::text(p.norm()) + ", s " + fz::text(h.z()) + ", |M| " + fz::text(A.leftCols<3>().norm()) +
+                    ", det " + fz::text(A.leftCols<3>().determinant()));
   }
   // Central differences, where s is well away from 0 and the numbers moderate.
   const double step = 1e-6 * (1.0 + p.norm());
@@ -122,9 +131,13 @@ void fuzz_projection(fz::Input& in) {
   Eigen::Vector3d N;
   if (fz::attempt([&] { N = sv::camera_ray_null(J); }, {"camera_ray_null"}) && fz::all_finite(C)) {
     const double det = A.leftCols<3>().determinant();
-    const Eigen::Vector3d ray = (p - C).normalized();
-    if (std::abs(det) > 1e-6 * std::pow(A.leftCols<3>().norm(), 3) && fz::all_finite(ray) && (p - C).norm() > 1e-9) {
-      fz::require(std::abs(std::abs(N.dot(ray)) - 1.0) <= 1e-6, "N_im is parallel to p - C");
+    const Eigen::Vector3d d = p - C;
+    const Eigen::Vector3d ray = d.stableNormalized();
+    // (Moderate geometry only: with |p - C| near 1e200 the rows of J_im differ by 1e-200.)
+    if (std::abs(det) > 1e-6 * std::pow(A.leftCols<3>().norm(), 3) && fz::max_abs(d) < 1e12 && d.norm() > 1e-9) {
+      fz::require(std::abs(std::abs(N.dot(ray)) - 1.0) <= 1e-6, "N_im is parallel to p - C",
+                  "N.ray = " + std::to_string(N.dot(ray)) + ", det " + std::to_string(det) + ", |p - C| " + std::to_string((p - C).norm()) +
+                      ", |C| " + std::to_string(C.norm()) + ", |M| " + std::to_string(A.leftCols<3>().norm()));
       fz::require((N.dot(ray) > 0.0) == (det > 0.0), "N_im points away from the camera when det M > 0");
     }
   }
@@ -142,9 +155,12 @@ void fuzz_ray_null(fz::Input& in) {
   if (!fz::all_finite(J) || J.row(0).isZero(0.0) || J.row(1).isZero(0.0)) fz::require(!ok, "camera_ray_null throws on a non-finite J_im or a zero row");
   if (!ok) return;
   fz::require(fz::all_finite(N) && std::abs(N.norm() - 1.0) <= 1e-12, "N_im is a unit vector (eq. 3)");
+  // N_im's rounding grows as the rows turn parallel: ~ eps / |j_u x j_v|.
+  const Eigen::Vector3d j_u = J.row(0).transpose().stableNormalized(), j_v = J.row(1).transpose().stableNormalized();
+  const double tol = 1e-9 + 1e-14 / j_u.cross(j_v).norm();
   for (int r = 0; r < 2; ++r) {
-    const Eigen::Vector3d row = J.row(r).transpose();
-    fz::require(std::abs(row.dot(N)) <= 1e-9 * row.cwiseAbs().maxCoeff() * 3.0, "J_im N_im = 0 (eq. 3)");
+    const Eigen::Vector3d row = J.row(r).transpose().stableNormalized();
+    fz::require(std::abs(row.dot(N)) <= tol, "J_im N_im = 0 (eq. 3)");
   }
 }
 

@@ -3,7 +3,8 @@
 // Fuzzed Params (window sizes up to absurd ones, any min_variance), then a sequence of
 // pushes of signals with offsets up to 1e6, tiny or huge spreads, constant stretches,
 // non-finite samples, and resets. Contract: construction throws exactly on invalid Params;
-// push throws exactly on a non-finite sample and then changes nothing; value() is empty until
+// push throws exactly on a non-finite sample or one beyond
+// max_sample (1e150) and then changes nothing; value() is empty until
 // the window is full, never NaN, always in [−1, 1], empty on a constant window, and equal to a
 // naive two-pass Pearson correlation of the last N samples (long double) wherever that one is
 // well defined in double precision (variances clear of the floor, of the samples' rounding and
@@ -45,6 +46,11 @@ Reference naive(const std::deque<double>& a, const std::deque<double>& b) {
   return r;  // N·var, N·cov
 }
 
+bool params_ok_for(const SlidingPearson::Params& p) {
+  return p.window >= 2 && p.window <= SlidingPearson::Params::max_window && std::isfinite(p.min_variance) &&
+         p.min_variance >= 0.0;
+}
+
 double sample(fz::Input& in, int style, double offset, double spread) {
   switch (style) {
     case 0: return in.number(-10.0, 10.0);
@@ -61,9 +67,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   SlidingPearson::Params p;
   p.window = in.count_size(2, 24);
   p.min_variance = in.chance(200) ? 0.0 : in.number(0.0, 1.0);
+  if (params_ok_for(p) && p.window > 4096) {
+    // Valid but slow to fill (a window of up to a million): validate() only, to keep exec/s high.
+    fz::require(fz::attempt([&] { p.validate(); }), "Params::validate accepts a valid window");
+    return 0;
+  }
   std::optional<SlidingPearson> pearson;
-  const bool params_ok = p.window >= 2 && p.window <= SlidingPearson::Params::max_window &&
-                         std::isfinite(p.min_variance) && p.min_variance >= 0.0;
+  const bool params_ok = params_ok_for(p);
   const bool constructed = fz::attempt([&] { pearson.emplace(p); }, {"SlidingPearson::Params::validate"});
   fz::require(constructed == params_ok, "SlidingPearson(params) throws exactly on invalid Params");
   if (!constructed) return 0;
@@ -84,8 +94,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const int style = in.integer(0, 3);
     const double va = sample(in, style, offsets[in.index(6)], spreads[in.index(6)]);
     const double vb = sample(in, in.integer(0, 3), offsets[in.index(6)], spreads[in.index(6)]);
+    if (fz::verbose()) std::fprintf(stderr, "push(%.17g, %.17g)\n", va, vb);
     const bool ok = fz::attempt([&] { pearson->push(va, vb); }, {"SlidingPearson::push"});
-    fz::require(ok == (std::isfinite(va) && std::isfinite(vb)), "push throws exactly on a non-finite sample");
+    const auto sample_ok = [](double v) { return std::isfinite(v) && std::abs(v) <= SlidingPearson::max_sample; };
+    fz::require(ok == (sample_ok(va) && sample_ok(vb)), "push throws exactly on a non-finite sample or one beyond max_sample");
     if (ok) {
       a.push_back(va), b.push_back(vb);
       if (a.size() > n) a.pop_front(), b.pop_front();

@@ -10,7 +10,8 @@
 // singular values, the rank counts the σ > τ, σ decreases, and undamped full-row-rank tasks
 // are met (J q̇ = e).
 // joint_limit_avoidance: positions and limits of any sizes and values, both overloads.
-// Contract: throws exactly on sizes that disagree, NaN/Inf, q_min >= q_max or gain < 0;
+// Contract: throws exactly on sizes that disagree, NaN/Inf, q_min >= q_max or gain outside
+// [0, 1e300];
 // otherwise q_n is finite, |q_n| <= K tan(1.5), points toward mid-range and equals eq. (9).
 
 #include "fuzz_support.hpp"
@@ -71,7 +72,18 @@ void fuzz_solver(fz::Input& in) {
     const bool valid = m >= 1 && m <= sv::kMaxTaskRows && n >= 1 && n <= sv::kMaxJoints && e.size() == m &&
                        (z.size() == 0 || z.size() == n) && fz::all_finite(J) && fz::all_finite(e) && fz::all_finite(z);
     const sv::JointVector* dq = nullptr;
-    const bool ok = fz::attempt([&] { dq = &solver->solve(J, e, z); }, {"TaskSolver::solve"});
+    std::string message;
+    const bool ok = fz::attempt([&] { dq = &solver->solve(J, e, z); }, {"TaskSolver::solve"}, &message);
+    if (!ok && valid) {  // documented: a q̇ beyond double's range, only from huge |e| / sigma or |z|
+      const double sigma_min = solver->sigma_min();
+      const double reach = std::max(fz::max_abs(e) / std::max(std::max(sigma_min, p.singular_threshold), 1e-308), fz::max_abs(z));
+      const bool sigma_overflow = message.find("must have finite singular values") != std::string::npos && fz::max_abs(J) > 1e300;
+      // (|e| or |z| near DBL_MAX may overflow U^T e or P z on the way to a finite q̇.)
+      const bool near_max = fz::max_abs(e) > 1e300 || fz::max_abs(z) > 1e300;
+      fz::require((message.find("must give a finite dq") != std::string::npos && (reach > 1e290 || near_max)) || sigma_overflow,
+                  "solve rejects valid arguments only when a singular value or dq overflows", message);
+      continue;
+    }
     fz::require(ok == valid, "solve throws exactly on a bad shape, size or non-finite value");
     if (!ok) continue;
     fz::require(dq->size() == n && fz::all_finite(*dq), "dq is finite with n elements");
@@ -100,10 +112,17 @@ void fuzz_solver(fz::Input& in) {
     Eigen::VectorXd expected = pinv * e;
     if (z.size() != 0) expected += P * z;
     const double magnitude = (pinv.cwiseAbs() * e.cwiseAbs()).maxCoeff() + (z.size() ? z.cwiseAbs().maxCoeff() : 0.0);
-    fz::require(((*dq) - expected).cwiseAbs().maxCoeff() <= 1e-9 * (1e-300 + magnitude), "dq = J# e + P z (eq. 7, 11)");
+    const double gap = ((*dq) - expected).cwiseAbs().maxCoeff();
+    // (A formed J^# of a J beyond 1e150 has denormal entries: compare at moderate scales.)
+    fz::require(gap <= 1e-9 * magnitude + 1e-300 || jmax > 1e150 || jmax < 1e-150, "dq = J# e + P z (eq. 7, 11)",
+                "gap " + fz::text(gap) + ", magnitude " + fz::text(magnitude) + ", |J| " + std::to_string(jmax) +
+                    ", |e| " + std::to_string(fz::max_abs(e)) + ", |z| " + std::to_string(fz::max_abs(z)));
     // An undamped, well-conditioned, full-row-rank task is met exactly.
-    if (p.damping_band == 0.0 && rank == m && m <= n && sigma[k - 1] > 1e-6 * sigma[0]) {
-      const double scale_e = e.cwiseAbs().maxCoeff() + jmax * (pinv.cwiseAbs() * e.cwiseAbs()).maxCoeff();
+    const auto moderate = [](double v) { return v == 0.0 || (v > 1e-100 && v < 1e100); };  // no under/overflow of J^# e
+    if (p.damping_band == 0.0 && rank == m && m <= n && sigma[k - 1] > 1e-6 * sigma[0] && moderate(jmax) &&
+        moderate(fz::max_abs(e)) && moderate(fz::max_abs(z))) {
+      // (J P z is 0 only up to rounding of |J| |z|.)
+      const double scale_e = fz::max_abs(e) + jmax * ((pinv.cwiseAbs() * e.cwiseAbs()).maxCoeff() + fz::max_abs(z));
       const double residual = (J * expected - e).cwiseAbs().maxCoeff();
       fz::require(residual <= 1e-6 * (1e-300 + scale_e), "J dq = e for a full-row-rank task",
                   "residual " + std::to_string(residual) + ", scale " + std::to_string(scale_e) + ", sigma " +
@@ -122,14 +141,14 @@ void fuzz_joint_limits(fz::Input& in) {
   const double gain = in.number(0.0, 2.0);
   const Eigen::Index out_size = in.size_like(q.size());
   bool valid = q.size() >= 1 && q_min.size() == q.size() && q_max.size() == q.size() && fz::all_finite(q) &&
-               fz::all_finite(q_min) && fz::all_finite(q_max) && std::isfinite(gain) && gain >= 0.0;
+               fz::all_finite(q_min) && fz::all_finite(q_max) && std::isfinite(gain) && gain >= 0.0 && gain <= 1e300;
   for (Eigen::Index i = 0; valid && i < q.size(); ++i) valid = q_min[i] < q_max[i];
   Eigen::VectorXd q_n(out_size);
   const bool into = in.boolean();
   const bool ok = into ? fz::attempt([&] { sv::joint_limit_avoidance(q, q_min, q_max, gain, q_n); }, {"joint_limit_avoidance"})
                        : fz::attempt([&] { q_n = sv::joint_limit_avoidance(q, q_min, q_max, gain); }, {"joint_limit_avoidance"});
   fz::require(ok == (valid && (!into || out_size == q.size())),
-              "joint_limit_avoidance throws exactly on bad sizes, NaN/Inf, q_min >= q_max or gain < 0");
+              "joint_limit_avoidance throws exactly on bad sizes, NaN/Inf, q_min >= q_max or gain outside [0, 1e300]");
   if (!ok) return;
   fz::require(q_n.size() == q.size() && fz::all_finite(q_n), "q_n is finite with n elements");
   for (Eigen::Index i = 0; i < q.size(); ++i) {

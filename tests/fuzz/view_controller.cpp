@@ -36,7 +36,8 @@ bool gains_valid(const sv::ViewController::Params& p) {
   const sv::TaskSolver::Params& s = p.solver;
   const bool solver = ge0(s.singular_threshold) && ge0(s.damping_band) && ge0(s.max_damping) &&
                       (s.damping_band == 0.0 || (s.damping_band > s.singular_threshold && s.max_damping > 0.0));
-  return ge0(p.gain_u) && ge0(p.gain_v) && ge0(p.gain_size) && ge0(p.gain_distance) && ge0(p.joint_limit_gain) && t >= 0 &&
+  return ge0(p.gain_u) && ge0(p.gain_v) && ge0(p.gain_size) && ge0(p.gain_distance) && ge0(p.joint_limit_gain) &&
+         p.joint_limit_gain <= 1e300 && t >= 0 &&
          t <= 2 && d >= 0 && d <= 1 && solver;
 }
 
@@ -125,8 +126,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                                        fz::max_abs(goal.uv), goal.depth, std::abs(goal.s_u), std::abs(goal.s_v),
                                        std::abs(goal.s_ray), fz::max_abs(J_pos), fz::max_abs(J_rot), fz::max_abs(q),
                                        p.gain_u, p.gain_v, p.gain_size, p.gain_distance, p.joint_limit_gain});
-      const bool overflow = message.find("task matrix") != std::string::npos || message.find("task error") != std::string::npos;
-      fz::require(overflow && largest > 1e100, "step rejects valid arguments only when they overflow the task", message);
+      const bool overflow = message.find("finite") != std::string::npos && largest > 1e100;
+      // ... or when the image axes are parallel at p (a camera with no independent pixel axes there).
+      bool parallel = false;
+      if (message.find("not parallel") != std::string::npos) {
+        const sv::ImageJacobian J_im = sv::image_jacobian(obs.A, obs.p);
+        parallel = J_im.row(0).stableNormalized().cross(J_im.row(1).stableNormalized()).norm() <= 1e-10;
+      }
+      fz::require(overflow || parallel, "step rejects valid arguments only when they overflow the task or the axes are parallel",
+                  message);
       continue;
     }
     fz::require(ok == (args && projects), "step throws exactly on bad arguments, a singular A or p behind the camera");
@@ -139,7 +147,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fz::require(cmd->rank >= 0 && cmd->rank <= std::min(rows, n), "rank <= min(rows, n)");
     fz::require(cmd->full_rank() == (cmd->rank == rows), "full_rank() = (rank == rows)");
     fz::require(std::isfinite(cmd->sigma_min) && cmd->sigma_min >= 0.0 && std::isfinite(cmd->damping) && cmd->damping >= 0.0,
-                "sigma_min and damping are finite and >= 0");
+                "sigma_min and damping are finite and >= 0",
+                "sigma_min " + std::to_string(cmd->sigma_min) + ", damping " + std::to_string(cmd->damping) + ", J max " +
+                    std::to_string(fz::max_abs(controller->task_matrix())));
     const sv::TaskMatrix& J = controller->task_matrix();
     fz::require(J.rows() == rows && J.cols() == n && fz::all_finite(J), "the task matrix is rows x n and finite");
     // q_n of eq. (9).

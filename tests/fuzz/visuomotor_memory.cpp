@@ -22,6 +22,7 @@
 #include <deque>
 #include <limits>
 #include <optional>
+#include <string>
 #include <utility>
 
 namespace fz = sensorimotor::fuzz;
@@ -126,7 +127,7 @@ void check_paste(const sm::Anticipation& a, const VisuomotorRecord& r, cv::Point
   fz::require(std::isfinite(a.predicted_point.x) && std::isfinite(a.predicted_point.y), "the predicted point is finite");
   fz::require(a.predicted_point == at, "the predicted point is where the crop is pasted");
   cv::Mat mask = cv::Mat::zeros(frame, CV_8UC1), image = cv::Mat::zeros(frame, CV_8UC3);
-  if (std::abs(at.x) < 1e12 && std::abs(at.y) < 1e12) {
+  if (std::abs(at.x) <= 1e9 && std::abs(at.y) <= 1e9) {  // (beyond: documented to paste nothing)
     const long long left = static_cast<long long>(std::nearbyint(at.x)) + r.crop_offset.x;
     const long long top = static_cast<long long>(std::nearbyint(at.y)) + r.crop_offset.y;
     for (int y = 0; y < r.body_image.rows; ++y) {
@@ -166,6 +167,12 @@ std::optional<Eigen::MatrixXd> reference_slope(const std::deque<VisuomotorRecord
   return Eigen::MatrixXd(svd.solve(Y).bottomRows(nh + na).transpose());
 }
 
+double largest_posture(const std::deque<VisuomotorRecord>& model, const Eigen::VectorXd& q_h, const Eigen::VectorXd& q_a) {
+  double largest = std::max(fz::max_abs(q_h), fz::max_abs(q_a));
+  for (const VisuomotorRecord& r : model) largest = std::max({largest, fz::max_abs(r.head_posture), fz::max_abs(r.arm_posture)});
+  return largest;
+}
+
 cv::Size fuzz_frame_size(fz::Input& in) {
   if (in.chance(12)) {
     return in.pick<cv::Size>({cv::Size(0, 10), cv::Size(10, 0), cv::Size(-1, 5), cv::Size(100000, 100000),
@@ -175,7 +182,9 @@ cv::Size fuzz_frame_size(fz::Input& in) {
   return {in.integer(1, 64), in.integer(1, 64)};
 }
 
-bool frame_size_valid(cv::Size s) { return s.width > 0 && s.height > 0; }
+bool frame_size_valid(cv::Size s) {
+  return s.width > 0 && s.height > 0 && static_cast<long long>(s.width) * s.height <= VisuomotorMemory::max_frame_pixels;
+}
 
 Eigen::VectorXd fuzz_posture(fz::Input& in, Eigen::Index n) {
   if (in.chance(64)) return in.finite_vector(in.size_like(n), -1.5, 1.5);
@@ -190,6 +199,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   p.capacity = in.count_size(1, 10);
   p.head_joints = in.count(1, 4);
   p.arm_joints = in.count(1, 5);
+  if (params_valid(p) && (p.capacity > 64 || p.head_joints > 16 || p.arm_joints > 16)) {
+    // Valid but slow to build (up to a million slots): validate() only, to keep exec/s high.
+    fz::require(fz::attempt([&] { p.validate(); }), "Params::validate accepts valid Params");
+    return 0;
+  }
   std::optional<VisuomotorMemory> memory;
   const bool constructed = fz::attempt([&] { memory.emplace(p); }, {"VisuomotorMemory::Params::validate"});
   fz::require(constructed == params_valid(p), "VisuomotorMemory(params) throws exactly on invalid Params");
@@ -280,7 +294,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         check_paste(*a, model[k], model[k].salient_point, frame);
       } else if (action == 12) {
         std::optional<sm::Anticipation> a;
-        const bool ok = fz::attempt([&] { a = m.anticipate_linear(q_h, q_a, frame); }, {"VisuomotorMemory::anticipate"});
+        std::string message;
+        const bool ok = fz::attempt([&] { a = m.anticipate_linear(q_h, q_a, frame); },
+                                    {"VisuomotorMemory::anticipate", "VisuomotorMemory::anticipate_linear"}, &message);
+        if (!ok && commands) {  // documented: an X^p beyond double's range, only from postures near 1e308
+          fz::require(message.find("finite predicted point") != std::string::npos && largest_posture(model, q_h, q_a) > 1e100,
+                      "anticipate_linear rejects valid commands only when X^p overflows", message);
+          continue;
+        }
         fz::require(ok == commands, "anticipate_linear throws exactly on a bad command or frame size");
         if (!ok) continue;
         fz::require(a.has_value() == !model.empty(), "anticipate_linear answers exactly when the memory holds records");
@@ -305,8 +326,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                                                 : in.matrix(2, p.head_joints, -20.0, 20.0);
         const bool valid = commands && J.rows() == 2 && J.cols() == p.head_joints && fz::all_finite(J);
         std::optional<sm::Anticipation> a;
+        std::string message;
         const bool ok = fz::attempt([&] { a = m.anticipate_compensated(q_h, q_a, J, frame); },
-                                    {"VisuomotorMemory::anticipate_compensated"});
+                                    {"VisuomotorMemory::anticipate_compensated"}, &message);
+        if (!ok && valid) {  // documented: an X^p beyond double's range, only from huge postures or J_x_qh
+          fz::require(message.find("finite predicted point") != std::string::npos &&
+                          std::max(largest_posture(model, q_h, q_a), fz::max_abs(J)) > 1e100,
+                      "anticipate_compensated rejects valid commands only when X^p overflows", message);
+          continue;
+        }
         fz::require(ok == valid, "anticipate_compensated throws exactly on a bad command, J_x_qh or frame size");
         if (!ok) continue;
         fz::require(a.has_value() == !model.empty(), "anticipate_compensated answers exactly when the memory holds records");
