@@ -1,4 +1,4 @@
-# The module rule (DESIGN.md): a module includes only itself, core's headers and the modules its
+# The module rule (README, "Modules"): a module includes only itself, core's headers and the modules its
 # sensorimotor_add_module(... DEPENDS ...) line names. Reads every #include of
 # include/sensorimotor/<module>.hpp, include/sensorimotor/<module>/*.hpp and src/<module>/*,
 # and fails naming each file that breaks the rule.

@@ -17,7 +17,7 @@ namespace sensorimotor {
 
 /// One memorised visuomotor event: what moved with the arm, where, and in which posture.
 ///
-/// 000 §III-D lists {X_s, I_b, q_h, V_a, q_a, V_a}; V_a appears twice (DESIGN.md). The record
+/// 000 §III-D lists {X_s, I_b, q_h, V_a, q_a, V_a}; V_a appears twice (docs/memory.md, "Readings of the paper"). The record
 /// keeps X_s, V_s, I_b, q_h, q_a, V_a, the time and the correlation C(t) that stored it.
 /// Postures are in whatever units the caller uses consistently (000 uses joint positions
 /// normalised to [−1, 1], §IV-A); distances of eq. (17) and (20) are Euclidean in them.
@@ -46,7 +46,7 @@ struct Anticipation {
 /// Visuomotor memory: a ring of at most N_l records; when full, adding forgets the oldest.
 ///
 /// Body attraction (000 eq. 15-17): q_a^i = q_a^{m_k}, k = argmin_j |q_h^c − q_h^{m_j}|
-/// (eq. 16 writes argmin over i; the index is j, DESIGN.md). Body anticipation (eq. 18-20):
+/// (eq. 16 writes argmin over i; the index is j: docs/memory.md). Body anticipation (eq. 18-20):
 /// k = argmin_j |[q_h^c, q_a^c] − [q_h^{m_j}, q_a^{m_j}]|, X_s^p = X_s^{m_k}, and I_b^p is
 /// I_b^{m_k} pasted on a blank frame so that the crop's top-left lands at
 /// cvRound(X_s^p) + crop_offset (so a record reproduces the place it was cut from).
@@ -82,6 +82,9 @@ class VisuomotorMemory {
 
   /// Version written by save() and required by load().
   static constexpr int format_version = 1;
+
+  /// Largest frame_size.width * frame_size.height of an anticipation (8192 x 8192).
+  static constexpr long long max_frame_pixels = 1LL << 26;
 
   /// Default parameters.
   VisuomotorMemory();
@@ -154,7 +157,8 @@ class VisuomotorMemory {
   /// Body anticipation, eq. (18)-(20), for the command [q_h_command, q_a_command] in a frame of
   /// `frame_size`; the pasted crop is clipped to the frame (it may fall entirely outside:
   /// then the image is all black). Empty when the memory is empty.
-  /// \throws InvalidArgument as nearest_posture(), or when frame_size is not positive.
+  /// \throws InvalidArgument as nearest_posture(), or when frame_size is not positive or has more
+  /// than max_frame_pixels pixels.
   [[nodiscard]] std::optional<Anticipation> anticipate(const Eigen::VectorXd& q_h_command,
                                                        const Eigen::VectorXd& q_a_command,
                                                        cv::Size frame_size) const;
@@ -173,8 +177,9 @@ class VisuomotorMemory {
   /// some joint never varied). The nearest record misses by the posture it differs by; the
   /// slope mostly removes the head's part (a shift of the whole view) and much of the arm's.
   /// With fewer than n_h + n_a + 2 records it equals anticipate(). The crop is pasted at X^p.
-  /// Allocates (the fit is solved per call; O(N (n_h + n_a)²)).
-  /// \throws InvalidArgument as anticipate().
+  /// Allocates (the fit is solved per call; O(N (n_h + n_a)²)). A point beyond ±1e9 px pastes
+  /// nothing (an all-black image).
+  /// \throws InvalidArgument as anticipate(), or when postures near 1e308 make X^p not finite.
   [[nodiscard]] std::optional<Anticipation> anticipate_linear(const Eigen::VectorXd& q_h_command,
                                                               const Eigen::VectorXd& q_a_command,
                                                               cv::Size frame_size) const;
@@ -191,7 +196,7 @@ class VisuomotorMemory {
   /// Allocates (the fit is solved per call; O(N n_a²)).
   /// \param J_x_qh 2 × head_joints, px per posture unit, finite.
   /// \throws InvalidArgument as anticipate(), or when J_x_qh has the wrong shape or a
-  /// non-finite element.
+  /// non-finite element, or when postures near 1e308 make X^p not finite.
   [[nodiscard]] std::optional<Anticipation> anticipate_compensated(const Eigen::VectorXd& q_h_command,
                                                                    const Eigen::VectorXd& q_a_command,
                                                                    const Eigen::MatrixXd& J_x_qh,
