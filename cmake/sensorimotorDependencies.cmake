@@ -1,7 +1,8 @@
 # Dependencies of the library itself (the installed config repeats these lines).
 # Everything comes from the system: Debian's libeigen3-dev and libopencv-dev.
 
-set(SENSORIMOTOR_OPENCV_COMPONENTS core imgproc)
+# video: calcOpticalFlowPyrLK for the egomotion module's FlowTracker.
+set(SENSORIMOTOR_OPENCV_COMPONENTS core imgproc video)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS ${SENSORIMOTOR_OPENCV_COMPONENTS})

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # The test binaries of these modules count every operator new (support/allocation_counter.cpp
 # replaces it), so their tests can prove that a hot path allocates nothing.
-set(SENSORIMOTOR_ALLOCATION_COUNTED saliency logpolar servo memory motor body)
+set(SENSORIMOTOR_ALLOCATION_COUNTED saliency logpolar servo memory motor body egomotion)
 
 # sensorimotor_add_tests(<module> [LIBS <target>...]): one gtest binary per test folder,
 # tests/<module>/*_test.cpp, linked with sensorimotor::<module>, the testbed and gtest_main.
@@ -35,6 +35,13 @@ foreach(module IN LISTS modules)
   sensorimotor_add_tests(${module})
 endforeach()
 sensorimotor_add_tests(testbed)
+
+# egomotion's ξ/γ mapping is checked against cv::omnidir (opencv_contrib's ccalib), linked into
+# the test only: the library itself needs just core, imgproc and video.
+if(TARGET sensorimotor_egomotion_tests AND TARGET opencv_ccalib)
+  target_link_libraries(sensorimotor_egomotion_tests PRIVATE opencv_ccalib)
+  target_compile_definitions(sensorimotor_egomotion_tests PRIVATE SENSORIMOTOR_HAVE_OMNIDIR=1)
+endif()
 
 # The module rule: a module includes only the modules its DEPENDS line names. The second test
 # feeds the checker body's line without memory and expects the violation to be reported, so
