@@ -47,6 +47,7 @@ sensorimotor_add_module(correlation DEPENDS core)
 sensorimotor_add_module(memory SOURCES src/memory/visuomotor_memory.cpp DEPENDS core)
 sensorimotor_add_module(motor DEPENDS core)
 sensorimotor_add_module(servo DEPENDS core)
+sensorimotor_add_module(bayes SOURCES src/bayes/persistence.cpp DEPENDS core)
 sensorimotor_add_module(egomotion DEPENDS core)
 
 # Loops: compose modules and talk to the robot only through the robot interfaces.

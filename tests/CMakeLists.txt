@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # The test binaries of these modules count every operator new (support/allocation_counter.cpp
 # replaces it), so their tests can prove that a hot path allocates nothing.
-set(SENSORIMOTOR_ALLOCATION_COUNTED saliency logpolar servo memory motor body egomotion)
+set(SENSORIMOTOR_ALLOCATION_COUNTED saliency logpolar servo memory motor body egomotion bayes)
 
 # sensorimotor_add_tests(<module> [LIBS <target>...]): one gtest binary per test folder,
 # tests/<module>/*_test.cpp, linked with sensorimotor::<module>, the testbed and gtest_main.
