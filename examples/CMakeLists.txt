@@ -39,3 +39,15 @@ if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_02_body_definition)
   # 25 s in release, 8 min under ASan: the debug and asan test presets leave it out (label).
   set_tests_properties(example.02_body_definition_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 900)
 endif()
+
+# The acceptance of 003 §2 (Table 1, Fig. 7-9) as a test, from the result lines of 06. The peer
+# (cv::findEssentialMat + cv::recoverPose) needs calib3d, linked into the example only.
+if(TARGET example_06_egomotion)
+  target_link_libraries(example_06_egomotion PRIVATE opencv_calib3d)
+  if(SENSORIMOTOR_BUILD_TESTS)
+    add_test(NAME example.06_egomotion_acceptance
+             COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:example_06_egomotion>
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/egomotion -P "${CMAKE_CURRENT_SOURCE_DIR}/06_egomotion/check.cmake")
+    set_tests_properties(example.06_egomotion_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 900)
+  endif()
+endif()

@@ -7,6 +7,7 @@
 #include <sensorimotor/testbed/arm7.hpp>
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/moving_shapes.hpp>
+#include <sensorimotor/testbed/omni_arena.hpp>
 #include <sensorimotor/testbed/plot.hpp>
 #include <sensorimotor/testbed/recorded.hpp>
 #include <sensorimotor/testbed/texture.hpp>
