@@ -20,7 +20,10 @@ void BodyDefinition::Params::validate() const {
   logpolar.validate();
   memory.validate();
   view_shift.validate();
-  check::at_least(static_cast<long long>(window), 2, f, "window");
+  if (window < 2 || window > SlidingPearson::Params::max_window) {  // each candidate holds a window
+    check::fail(f, "window", "must be in [2, " + std::to_string(SlidingPearson::Params::max_window) + "]",
+                std::to_string(window));
+  }
   check::positive(sampling_interval, f, "sampling_interval");
   check::in_range(threshold, -1.0, 1.0, f, "threshold");
   check::non_negative(head_still_speed, f, "head_still_speed");
@@ -145,7 +148,8 @@ bool BodyDefinition::moved_at_rest(const Candidate& c) const {
 
 void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::VectorXd& q_h, const Eigen::VectorXd& q_a) {
   const double dt = stamp - *last_sample_;
-  const double v_a = (q_a - q_a_sample_).norm() / dt;  // eq. (8)
+  // Capped at the correlation's largest sample: absurd posture jumps or intervals overflow.
+  const double v_a = std::min((q_a - q_a_sample_).norm() / dt, SlidingPearson::max_sample);  // eq. (8)
   const double v_h = (q_h - q_h_sample_).norm() / dt;
   last_sample_ = stamp;
   q_h_sample_ = q_h;
@@ -181,6 +185,7 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
       c.fresh_at_sample = fresh;
       if (fresh) c.position_at_sample = r->position;
     }
+    v_s = std::min(v_s, SlidingPearson::max_sample);
     c.pearson.push(v_s, v_a);  // eq. (12)–(14)
     c.speeds.push_back(v_s);
     c.arm_speeds.push_back(v_a);

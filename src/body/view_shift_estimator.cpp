@@ -53,7 +53,7 @@ void ViewShiftEstimator::Params::validate() const {
   check::at_least(peaks, 1, f, "peaks");
   check::non_negative(match_tolerance, f, "match_tolerance");
   check::in_range(min_agreement, 0.0, 1.0, f, "min_agreement");
-  check::at_least(static_cast<long long>(min_pairs), 1, f, "min_pairs");
+  if (min_pairs < 1) check::fail(f, "min_pairs", "must be >= 1", std::to_string(min_pairs));  // (as size_t: no wrap to -1)
 }
 
 ViewShiftEstimator::ViewShiftEstimator(Eigen::Index head_joints) : ViewShiftEstimator(head_joints, Params{}) {}
@@ -90,7 +90,8 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
   bool kept = false;
   dq_ = q_h - previous_q_;  // same size: no allocation
   const Eigen::VectorXd& dq = dq_;
-  if (has_previous_ && dq.norm() >= params_.min_step) {
+  // A step beyond 1e100 is no head turn, and its squares would overflow the sums for good.
+  if (has_previous_ && dq.norm() >= params_.min_step && dq.norm() <= 1e100) {
     const cv::Size reduced(gray.cols / params_.downscale, gray.rows / params_.downscale);
     const cv::Mat* bytes[2] = {&previous_, &gray};
     if (window_.size() != reduced) cv::createHanningWindow(window_, reduced, CV_32F);
@@ -164,7 +165,9 @@ std::optional<Eigen::MatrixXd> ViewShiftEstimator::jacobian() const {
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(sum_qq_, Eigen::EigenvaluesOnly);
   if (!(eig.eigenvalues().minCoeff() >= params_.min_step * params_.min_step)) return std::nullopt;
   // J Σqq = Σsq; Σqq is symmetric positive definite here.
-  return Eigen::MatrixXd(sum_qq_.llt().solve(sum_sq_.transpose()).transpose());
+  Eigen::MatrixXd J = sum_qq_.llt().solve(sum_sq_.transpose()).transpose();
+  if (!J.allFinite()) return std::nullopt;  // Σqq barely invertible (a min_step below 1e-154 squares to 0)
+  return J;
 }
 
 void ViewShiftEstimator::forget_frame() { has_previous_ = false; }

@@ -16,6 +16,8 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 // A channel whose variance over the window is below this (grey levels²) has no structure.
 constexpr double kFlatVariance = 0.25;
+// Most grid samples n_ρ · n_θ (a 1024 × 1024 grid).
+constexpr long long kMaxGridSamples = 1LL << 20;
 
 }  // namespace
 
@@ -25,7 +27,11 @@ void LogPolarSegmenter::Params::validate() const {
   if (radius > 16000.0) check::fail(fn, "radius", "must be <= 16000", check::to_text(radius));
   check::at_least(rho_bins, 4, fn, "rho_bins");
   check::at_least(theta_bins, 8, fn, "theta_bins");
-  if (smoothing < 0 || 2 * smoothing >= theta_bins) {
+  if (static_cast<long long>(rho_bins) * theta_bins > kMaxGridSamples) {  // the taps and planes stay < 100 MB
+    check::fail(fn, "rho_bins * theta_bins", "must be <= " + std::to_string(kMaxGridSamples),
+                std::to_string(static_cast<long long>(rho_bins) * theta_bins));
+  }
+  if (smoothing < 0 || 2LL * smoothing >= theta_bins) {
     check::fail(fn, "smoothing", "must be in [0, theta_bins / 2)", std::to_string(smoothing));
   }
 }
@@ -111,9 +117,17 @@ const LogPolarBlob& LogPolarSegmenter::segment(const cv::Mat& frame, cv::Point2d
   check::point_inside(centre, frame.size(), fn, "centre");
   blob_.centre = cv::Point(std::min(frame.cols - 1, static_cast<int>(std::lround(centre.x))),
                            std::min(frame.rows - 1, static_cast<int>(std::lround(centre.y))));
-  sample(frame);
+  // A frame whose pixels live in the buffers segment() writes (the last blob's logpolar or
+  // image) would change under the sampling: it is copied first (only then is there an allocation).
+  const auto in_buffer = [&frame](const cv::Mat& buffer) {
+    return !buffer.empty() && frame.datastart < buffer.dataend && buffer.datastart < frame.dataend;
+  };
+  cv::Mat own;
+  if (in_buffer(blob_.logpolar) || in_buffer(crop_)) frame.copyTo(own);
+  const cv::Mat& input = own.empty() ? frame : own;
+  sample(input);
   split_channels();
-  rasterise(frame);
+  rasterise(input);
   return blob_;
 }
 

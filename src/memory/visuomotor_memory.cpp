@@ -6,8 +6,11 @@
 #include <opencv2/core/persistence.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -58,6 +61,11 @@ void check_posture(const Eigen::VectorXd& q, Eigen::Index n, const char* functio
 void check_frame_size(cv::Size frame_size, const char* function) {
   if (frame_size.width <= 0 || frame_size.height <= 0) {
     check::fail(function, "frame_size", "must be positive", check::to_text(frame_size));
+  }
+  // The anticipated image and mask are allocated at this size (8192 x 8192: 256 MB).
+  if (static_cast<long long>(frame_size.width) * frame_size.height > VisuomotorMemory::max_frame_pixels) {
+    check::fail(function, "frame_size", "must have at most " + std::to_string(VisuomotorMemory::max_frame_pixels) + " pixels",
+                check::to_text(frame_size));
   }
 }
 
@@ -116,6 +124,18 @@ int read_int(const cv::FileNode& node, const std::string& name) {
 
 cv::Mat read_mat(const cv::FileNode& node, const std::string& name) {
   if (node.empty() || !node.isMap()) check::fail(kLoad, name, "must be a matrix", "none");
+  // cv::read allocates rows x cols before it reads the data: a mutated size would ask for
+  // gigabytes. Every element must be present in the file, so rows * cols <= the data's length.
+  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+  if (!rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 0 || static_cast<int>(cols) < 0) {
+    check::fail(kLoad, name, "must be a matrix with integer rows and cols >= 0", "another node");
+  }
+  const double elements = static_cast<double>(static_cast<int>(rows)) * static_cast<int>(cols);
+  const double stored = data.isSeq() ? static_cast<double>(data.size()) : 0.0;
+  if (elements > stored) {
+    check::fail(kLoad, name, "must hold rows * cols elements in its data",
+                check::to_text(elements) + " elements for " + check::to_text(stored) + " stored");
+  }
   cv::Mat m;
   node >> m;
   return m;
@@ -357,6 +377,8 @@ void VisuomotorMemory::paste(const VisuomotorRecord& r, cv::Point2d at, cv::Size
   out.mask.create(frame_size, CV_8UC1);
   out.image.setTo(cv::Scalar::all(0));
   out.mask.setTo(cv::Scalar::all(0));
+  // A (corrected) point beyond ±1e9 px pastes nothing, and would overflow cvRound's int.
+  if (!(std::abs(at.x) <= 1e9 && std::abs(at.y) <= 1e9)) return;
   const cv::Point top_left(cvRound(at.x) + r.crop_offset.x, cvRound(at.y) + r.crop_offset.y);
   const cv::Rect placed(top_left, r.body_image.size());
   const cv::Rect visible = placed & cv::Rect(cv::Point(0, 0), frame_size);
@@ -395,6 +417,10 @@ std::optional<Anticipation> VisuomotorMemory::anticipate_linear(const Eigen::Vec
   Eigen::VectorXd dq(n);
   dq << q_h_command - k.head_posture, q_a_command - k.arm_posture;
   const Eigen::Vector2d shift = posture_slope(nullptr) * dq;  // Ĵ of X_s ≈ c + Ĵ [q_h, q_a]
+  if (!shift.allFinite()) {  // postures near 1e308 overflow the posture difference or the fit
+    check::fail("VisuomotorMemory::anticipate_linear", "q_h_command, q_a_command", "must give a finite predicted point",
+                "a correction of (" + check::to_text(shift.x()) + ", " + check::to_text(shift.y()) + ")");
+  }
   paste(k, k.salient_point + cv::Point2d(shift.x(), shift.y()), frame_size, *out);
   return out;
 }
@@ -416,6 +442,10 @@ std::optional<Anticipation> VisuomotorMemory::anticipate_compensated(const Eigen
   Eigen::Vector2d shift = J_x_qh * (q_h_command - anchor.head_posture);
   if (static_cast<Eigen::Index>(size_) >= params_.arm_joints + 2) {
     shift += posture_slope(&J_x_qh) * (q_a_command - anchor.arm_posture);  // Ĵ_a of X_s − J_x_qh q_h ≈ c + Ĵ_a q_a
+  }
+  if (!shift.allFinite()) {  // postures near 1e308 overflow the posture difference or the fit
+    check::fail(function, "q_h_command, q_a_command", "must give a finite predicted point",
+                "a correction of (" + check::to_text(shift.x()) + ", " + check::to_text(shift.y()) + ")");
   }
   paste(anchor, anchor.salient_point + cv::Point2d(shift.x(), shift.y()), frame_size, out);
   return out;
@@ -467,14 +497,32 @@ void VisuomotorMemory::save(const std::string& path) const {
 }
 
 VisuomotorMemory VisuomotorMemory::load(const std::string& path) {
-  if (!std::ifstream(path, std::ios::binary)) {
-    check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "'");
+  std::ifstream text(path, std::ios::binary);
+  if (!text) check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "'");
+  // save() writes text. OpenCV's parsers read it line by line as C strings: a NUL byte cuts a
+  // line short and the XML parser then dereferences NULL. Compressed files (.gz) are zlib's.
+  if (path.size() < 3 || path.compare(path.size() - 3, 3, ".gz") != 0) {
+    char buffer[4096];
+    std::size_t offset = 0;
+    while (text.read(buffer, sizeof buffer) || text.gcount() > 0) {
+      const auto n = static_cast<std::size_t>(text.gcount());
+      if (const void* nul = std::memchr(buffer, '\0', n)) {
+        check::fail(kLoad, "path", "must name a text file (YAML, JSON or XML)",
+                    "'" + path + "' with a NUL byte at offset " +
+                        std::to_string(offset + static_cast<std::size_t>(static_cast<const char*>(nul) - buffer)));
+      }
+      offset += n;
+    }
   }
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "' (" + e.what() + ")");
+  } catch (const std::length_error& e) {
+    // OpenCV 4.6's YAML parser on a mutated key (e.g. ":t" for "dt") builds a string of
+    // negative length: std::length_error ("basic_string::_M_create"), not a cv::Exception.
+    check::fail(kLoad, "path", "must name a well-formed YAML, JSON or XML file", "'" + path + "' (" + e.what() + ")");
   }
   if (!fs.isOpened()) check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "'");
   try {
@@ -498,7 +546,11 @@ VisuomotorMemory VisuomotorMemory::load(const std::string& path) {
     VisuomotorMemory memory(params);
 
     const cv::FileNode records = fs["records"];
-    if (!records.isSeq()) check::fail(kLoad, "records", "must be a sequence", records.empty() ? "none" : "another node");
+    // XML writes an empty sequence as an empty element, read back as a present NONE node.
+    const bool no_records = records.isNone() && !records.empty();
+    if (!records.isSeq() && !no_records) {
+      check::fail(kLoad, "records", "must be a sequence", records.empty() ? "none" : "another node");
+    }
     if (records.size() > params.capacity) {
       check::fail(kLoad, "records", "must hold at most capacity = " + std::to_string(params.capacity) + " records",
                   std::to_string(records.size()));

@@ -14,6 +14,9 @@ namespace sensorimotor {
 namespace {
 
 constexpr int kCell = detail::MotionCells::kSize;
+constexpr int kMaxRegions = 256;     // Params::max_regions
+constexpr int kMaxRegionLink = 100;  // Params::region_link, cells (800 px)
+constexpr double kMinFrameInterval = 1e-9;  // s between two stamps
 
 }  // namespace
 
@@ -21,9 +24,13 @@ void MotionSaliency::Params::validate() const {
   constexpr const char* fn = "MotionSaliency::Params";
   check::non_negative(min_mean_difference, fn, "min_mean_difference");
   if (noise_floor < 0 || noise_floor > 254) check::fail(fn, "noise_floor", "must be in [0, 254]", std::to_string(noise_floor));
-  check::at_least(max_regions, 0, fn, "max_regions");
+  if (max_regions < 0 || max_regions > kMaxRegions) {  // the tracker holds max_regions² pairs
+    check::fail(fn, "max_regions", "must be in [0, " + std::to_string(kMaxRegions) + "]", std::to_string(max_regions));
+  }
   check::positive(region_cell_mean, fn, "region_cell_mean");
-  check::at_least(region_link, 0, fn, "region_link");
+  if (region_link < 0 || region_link > kMaxRegionLink) {  // the cell grid is padded by 2 · region_link + 1
+    check::fail(fn, "region_link", "must be in [0, " + std::to_string(kMaxRegionLink) + "]", std::to_string(region_link));
+  }
   check::at_least(region_min_cells, 1, fn, "region_min_cells");
   check::positive(region_gate, fn, "region_gate");
   check::at_least(region_hold_frames, 0, fn, "region_hold_frames");
@@ -54,8 +61,9 @@ const SaliencyResult& MotionSaliency::update(const cv::Mat& frame, double stamp)
   check::finite(stamp, fn, "stamp");
   if (have_frame_) {
     check::image_size(frame, size_, fn, "frame");
-    if (!(stamp > result_.stamp)) {
-      check::fail(fn, "stamp", "must be greater than the previous stamp " + check::to_text(result_.stamp),
+    // At least 1 ns later: V_s = |ΔX_s| / Δt overflows for Δt near 1e-300.
+    if (!(stamp - result_.stamp >= kMinFrameInterval)) {
+      check::fail(fn, "stamp", "must be greater than the previous stamp " + check::to_text(result_.stamp) + " by at least 1e-9 s",
                   check::to_text(stamp));
     }
   }
@@ -142,12 +150,14 @@ void MotionSaliency::find_components() {
   const int prows = rows + 2 * pad;
   auto at = [pcols](std::vector<std::uint8_t>& grid, int r, int c) { return &grid[static_cast<std::size_t>(r) * pcols + c]; };
 
-  // A cell moves when Σ I_f ≥ region_cell_mean · (its pixel count).
+  // A cell moves when Σ I_f ≥ region_cell_mean · (its pixel count). No cell moves above a
+  // mean of 255, so the threshold is capped there (it must fit the uint32 cell sums).
+  const double cell_mean = std::min(params_.region_cell_mean, 256.0);
   const int last_w = size_.width - (cols - 1) * kCell;
   for (int r = 0; r < rows; ++r) {
     const int h = std::min(kCell, size_.height - r * kCell);
-    const auto full = static_cast<std::uint32_t>(std::ceil(params_.region_cell_mean * kCell * h));
-    const auto last = static_cast<std::uint32_t>(std::ceil(params_.region_cell_mean * last_w * h));
+    const auto full = static_cast<std::uint32_t>(std::ceil(cell_mean * kCell * h));
+    const auto last = static_cast<std::uint32_t>(std::ceil(cell_mean * last_w * h));
     const std::uint32_t* mass = &cells_.mass[static_cast<std::size_t>(r) * stride];
     std::uint8_t* out = at(moving_, r + pad, pad);
     // 2: moving; 1: some I_f below the threshold; 0: none.

@@ -53,6 +53,16 @@ void check_record(const sm::VisuomotorRecord& r, const BodyDefinition::Params& p
   fz::require(cv::countNonZero(r.body_mask) >= p.min_blob_pixels, "a stored blob has at least min_blob_pixels pixels");
 }
 
+// Two observations with the same fields and mask pixels.
+bool same_observation(const sm::BodyObservation& a, const sm::BodyObservation& b) {
+  const bool masks = (a.blob_mask.empty() || b.blob_mask.empty())
+                         ? a.blob_mask.empty() && b.blob_mask.empty()
+                         : a.blob_mask.size() == b.blob_mask.size() && cv::norm(a.blob_mask, b.blob_mask, cv::NORM_INF) == 0.0;
+  return masks && a.sampled == b.sampled && a.head_moving == b.head_moving && a.arm_speed == b.arm_speed &&
+         a.correlation == b.correlation && a.region_id == b.region_id && a.point == b.point && a.stored == b.stored &&
+         a.blob_channel == b.blob_channel && a.blob_error == b.blob_error;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -105,6 +115,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   double t = in.uniform(0.0, 1.0);
   Eigen::VectorXd q_h = Eigen::VectorXd::Zero(nh), q_a = Eigen::VectorXd::Zero(na);
   std::size_t stored = 0;
+  sm::BodyObservation kept, kept_before;  // caller-owned observations
   const int frames = in.integer(1, 60);
   for (int k = 0; k < frames && !in.empty(); ++k) {
     if (in.chance(2)) {
@@ -140,9 +151,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const bool frame_ok = !frame.empty() && frame.type() == CV_8UC3 && std::isfinite(t) &&
                           (!have || (frame.size() == have_size && t - last_stamp >= 1e-9));
     const sm::BodyObservation* o = nullptr;
-    const bool ok = fz::attempt([&] { o = &body->observe(frame, t, q_h, q_a); },
-                                {"BodyDefinition::observe", "MotionSaliency::update"});
+    const bool into_kept = in.boolean();  // half the calls through the caller-owned overload
+    const bool ok = fz::attempt(
+        [&] {
+          if (into_kept) {
+            body->observe(frame, t, q_h, q_a, kept);
+            o = &body->last();
+          } else {
+            o = &body->observe(frame, t, q_h, q_a);
+          }
+        },
+        {"BodyDefinition::observe", "MotionSaliency::update"});
     fz::require(ok == (postures_ok && frame_ok), "observe throws exactly on a bad posture, frame or stamp");
+    if (!(into_kept && ok)) fz::require(same_observation(kept, kept_before), "a kept observation survives later observe() calls");
+    if (ok && into_kept) {
+      fz::require(same_observation(kept, body->last()), "observe(..., out) writes what observe(...) returns");
+      kept_before = kept;
+    }
     if (!ok) continue;
     have = true;
     have_size = frame.size();
@@ -165,6 +190,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const sm::VisuomotorMemory& m = body->memory();
     fz::require(m.size() == std::min<std::size_t>(stored, m.capacity()), "the memory holds every stored record (FIFO)");
     if (o->stored) check_record(m.record(m.size() - 1), p, frame.size());
+  }
+  // Once, and for few head joints: jacobian() solves a head_joints² eigenproblem (1000 joints
+  // under the sanitizers took 0.7 s a frame, a libFuzzer timeout over 60 frames).
+  if (nh <= 64) {
     if (const auto J = body->view_shift().jacobian()) {
       fz::require(J->rows() == 2 && J->cols() == nh && fz::all_finite(*J), "the learned J_x_qh is finite, 2 x head_joints");
     }

@@ -112,23 +112,44 @@ void check_blob(const LogPolarSegmenter& seg, const sensorimotor::LogPolarBlob& 
   }
 }
 
+// Two blobs with the same fields and pixels.
+bool same_blob(const sensorimotor::LogPolarBlob& a, const sensorimotor::LogPolarBlob& b) {
+  const auto same = [](const cv::Mat& x, const cv::Mat& y) {
+    if (x.empty() || y.empty()) return x.empty() && y.empty();
+    return x.size() == y.size() && x.type() == y.type() && cv::norm(x, y, cv::NORM_INF) == 0.0;
+  };
+  return a.centre == b.centre && a.bbox == b.bbox && a.area == b.area && a.channel == b.channel && a.error == b.error &&
+         a.channel_errors == b.channel_errors && a.border_radius == b.border_radius && a.border_bins == b.border_bins &&
+         a.valid_bins == b.valid_bins && same(a.mask, b.mask) && same(a.image, b.image) && same(a.logpolar, b.logpolar) &&
+         same(a.channel_logpolar, b.channel_logpolar);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   fz::Input in(data, size);
   LogPolarSegmenter::Params p;
-  if (in.boolean()) {
+  const int preset = in.integer(0, 15);
+  if (preset < 14) {  // mostly small grids (the paper's 64 x 128 is 1 in 16): construction dominates the cost
+    const int scale = preset % 3;
+    p.rho_bins = 8 << scale;
+    p.theta_bins = 16 << scale;
+    p.radius = in.pick<double>({8.0, 20.0, 40.0});
+  }
+  const bool fuzzed = in.boolean();
+  if (fuzzed) {
     p.radius = in.number(1.0, 80.0);
     p.rho_bins = in.count_int(4, 48);
     p.theta_bins = in.count_int(8, 96);
     p.smoothing = in.count_int(0, 6);
     p.rectify = in.boolean();
   }
-  if (params_valid(p) && static_cast<long long>(p.rho_bins) * p.theta_bins > 16384) {
+  if (fuzzed && params_valid(p) && static_cast<long long>(p.rho_bins) * p.theta_bins > 4096) {
     // Valid but slow to build (up to 2^20 grid samples): validate() only, to keep exec/s high.
     fz::require(fz::attempt([&] { p.validate(); }), "Params::validate accepts a valid grid");
     return 0;
   }
+  if (fz::verbose()) std::fprintf(stderr, "grid %d x %d, radius %g\n", p.rho_bins, p.theta_bins, p.radius);
   std::optional<LogPolarSegmenter> seg;
   const bool constructed = fz::attempt([&] { seg.emplace(p); }, {"LogPolarSegmenter::Params"});
   fz::require(constructed == params_valid(p), "LogPolarSegmenter(params) throws exactly on invalid Params");
@@ -137,6 +158,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const cv::Size scene_size(in.integer(1, 64), in.integer(1, 64));
   const fz::Scene scene(in, scene_size);
   const int calls = in.integer(1, 4);
+  sensorimotor::LogPolarBlob kept, kept_before;
+  bool have_kept = false;
   for (int k = 0; k < calls; ++k) {
     cv::Mat frame;
     const int source = in.integer(0, 9);
@@ -156,10 +179,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const bool valid = !frame.empty() && frame.type() == CV_8UC3 && std::isfinite(centre.x) && std::isfinite(centre.y) &&
                        centre.x >= 0.0 && centre.y >= 0.0 && centre.x < frame.cols && centre.y < frame.rows;
     const sensorimotor::LogPolarBlob* blob = nullptr;
-    const bool ok = fz::attempt([&] { blob = &seg->segment(frame, centre); }, {"LogPolarSegmenter::segment"});
+    // Half the calls through the caller-owned overload, into a blob kept across calls.
+    const bool into_kept = in.boolean();
+    const bool ok = fz::attempt(
+        [&] {
+          if (into_kept) {
+            seg->segment(frame, centre, kept);
+            blob = &kept;
+          } else {
+            blob = &seg->segment(frame, centre);
+          }
+        },
+        {"LogPolarSegmenter::segment"});
     fz::require(ok == valid, "segment throws exactly on a bad frame or a centre outside it");
+    if (have_kept) fz::require(into_kept && ok ? true : same_blob(kept, kept_before), "a kept blob survives later segment() calls");
     if (!ok) continue;
     check_blob(*seg, *blob, before, centre);
+    if (into_kept) {
+      fz::require(same_blob(kept, seg->blob()), "segment(frame, centre, out) writes what segment(frame, centre) returns");
+      kept_before = kept;  // a deep copy (DeepMat)
+      have_kept = true;
+    }
   }
   return 0;
 }

@@ -118,6 +118,20 @@ void check_result(const MotionSaliency& s, const sensorimotor::SaliencyResult& r
   }
 }
 
+// Two results with the same fields and regions.
+bool same_result(const sensorimotor::SaliencyResult& a, const sensorimotor::SaliencyResult& b) {
+  if (a.regions.size() != b.regions.size()) return false;
+  for (std::size_t i = 0; i < a.regions.size(); ++i) {
+    const sensorimotor::MotionRegion &x = a.regions[i], &y = b.regions[i];
+    if (!(x.id == y.id && x.position == y.position && x.velocity == y.velocity && x.speed == y.speed && x.mass == y.mass &&
+          x.bbox == y.bbox && x.cells == y.cells && x.age == y.age && x.missed == y.missed && x.fresh == y.fresh)) {
+      return false;
+    }
+  }
+  return a.stamp == b.stamp && a.position == b.position && a.velocity_vector == b.velocity_vector && a.velocity == b.velocity &&
+         a.mass == b.mass && a.fresh == b.fresh && a.valid == b.valid;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -146,6 +160,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   double last_stamp = 0.0;
   cv::Mat previous_gray;
   int max_id = 0;
+  sensorimotor::SaliencyResult kept, kept_before;  // caller-owned results
   double stamp = in.number(-10.0, 10.0);
   const int frames = in.integer(1, 16);
   for (int k = 0; k < frames && !in.empty(); ++k) {
@@ -175,8 +190,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const bool valid = !frame.empty() && frame.type() == CV_8UC3 && std::isfinite(stamp) &&
                        (!have || (frame.size() == have_size && stamp - last_stamp >= 1e-9));
     const sensorimotor::SaliencyResult* result = nullptr;
-    const bool ok = fz::attempt([&] { result = &saliency->update(frame, stamp); }, {"MotionSaliency::update"});
+    const bool into_kept = in.boolean();  // half the calls through the caller-owned overload
+    const bool ok = fz::attempt(
+        [&] {
+          if (into_kept) {
+            saliency->update(frame, stamp, kept);
+            result = &kept;
+          } else {
+            result = &saliency->update(frame, stamp);
+          }
+        },
+        {"MotionSaliency::update"});
     fz::require(ok == valid, "update throws exactly on a bad frame or stamp");
+    if (!(into_kept && ok)) fz::require(same_result(kept, kept_before), "a kept result survives later update() calls");
+    if (ok && into_kept) {
+      fz::require(same_result(kept, saliency->result()), "update(frame, stamp, out) writes what update(frame, stamp) returns");
+      kept_before = kept;
+    }
     fz::require(fz::same_pixels(frame, before), "update does not modify the frame");
     if (!ok) continue;
     check_result(*saliency, *result, before, previous_gray, !have, stamp, max_id);

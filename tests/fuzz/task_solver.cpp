@@ -159,7 +159,7 @@ void fuzz_joint_limits(fz::Input& in) {
     const long double expected = -static_cast<long double>(gain) * std::tan(t);
     fz::require(std::abs(static_cast<long double>(q_n[i]) - expected) <= 1e-9L * (1.0L + std::abs(expected)),
                 "q_n = -K tan(clamp(3 (q - mid) / range, +-3/2)) (eq. 9)");
-    if (gain > 0.0 && std::abs(expected) > 1e-6L * gain) {
+    if (gain > 0.0 && std::abs(expected) > std::max(1e-6L * gain, 1e-290L)) {  // (not lost to underflow)
       fz::require((q_n[i] > 0.0) == (x < 0.5L * (hi + lo)), "q_n points toward mid-range");
     }
   }

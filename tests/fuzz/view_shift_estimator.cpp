@@ -114,9 +114,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       fz::require(a >= p.min_agreement && a <= 1.0, "a kept pair's agreement is in [min_agreement, 1]");
     }
     fz::require(estimator->pairs() == pairs, "pairs() counts the kept pairs");
-    const std::optional<Eigen::MatrixXd> J = estimator->jacobian();
-    if (pairs < p.min_pairs) fz::require(!J, "jacobian() is empty before min_pairs pairs");
-    if (J) fz::require(J->rows() == 2 && J->cols() == joints && fz::all_finite(*J), "jacobian() is a finite 2 x head_joints matrix");
+    // jacobian() solves a head_joints² eigenproblem: every frame only for few joints (1000
+    // joints under the sanitizers cost 0.7 s a call).
+    if (joints <= 64 || k + 1 == frames) {
+      const std::optional<Eigen::MatrixXd> J = estimator->jacobian();
+      if (pairs < p.min_pairs) fz::require(!J, "jacobian() is empty before min_pairs pairs");
+      if (J) fz::require(J->rows() == 2 && J->cols() == joints && fz::all_finite(*J), "jacobian() is a finite 2 x head_joints matrix");
+    }
     open = true;
     open_size = gray.size();
     q = next;

@@ -212,9 +212,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   std::deque<VisuomotorRecord> model;
   sm::Anticipation kept;  // reused by the out-parameter overload
+  VisuomotorRecord kept_record, kept_model;  // record(i, out) into caller storage, and what it must keep
+  bool have_kept = false;
   const int ops = in.integer(1, 24);
   for (int op = 0; op < ops && !in.empty(); ++op) {
     VisuomotorMemory& m = *memory;
+    if (have_kept) fz::require(same_record(kept_record, kept_model), "a record kept by record(i, out) survives later calls");
     const int action = in.integer(0, 19);
     if (action <= 5) {  // add a fuzzed record, or one the memory returned
       const bool own = action == 5 && !model.empty();
@@ -358,10 +361,32 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           }
         }
       }
-    } else if (action == 14) {  // record(i)
+    } else if (action == 14) {  // record(i), or record(i, out) into a record kept across calls
       const std::size_t i = in.chance(200) ? in.index(model.size() + 1) : static_cast<std::size_t>(in.count_size(0, 20));
-      const bool ok = fz::attempt([&] { (void)m.record(i); }, {"VisuomotorMemory::record"});
+      const bool into_kept = in.boolean();
+      const bool ok = fz::attempt(
+          [&] {
+            if (into_kept) {
+              m.record(i, kept_record);
+            } else {
+              (void)m.record(i);
+            }
+          },
+          {"VisuomotorMemory::record"});
       fz::require(ok == (i < model.size()), "record(i) throws exactly when i >= size()");
+      if (ok && into_kept) {
+        fz::require(same_record(kept_record, model[i]), "record(i, out) writes the i-th oldest record");
+        kept_model = model[i];
+        have_kept = true;
+      }
+    } else if (action == 19 && in.boolean()) {  // reserve_images keeps every record
+      const cv::Size crop(in.count_int(1, 48), in.count_int(1, 48));
+      const bool valid = crop.width >= 1 && crop.height >= 1 && crop.width <= 4096 && crop.height <= 4096;
+      if (!valid || static_cast<double>(crop.area()) * static_cast<double>(p.capacity) <= 1e6) {  // (a few MB at most)
+        const bool ok = fz::attempt([&] { m.reserve_images(crop); }, {"VisuomotorMemory::reserve_images"});
+        fz::require(ok == valid, "reserve_images throws exactly on a crop outside [1, 4096]^2");
+      }
+      check_contents(m, model);
     } else if (action == 15) {  // a copy is deep: changing it leaves the original alone
       VisuomotorMemory copy(m);
       check_contents(copy, model);

@@ -78,7 +78,7 @@ class BodyDefinition {
     MotionSaliency::Params saliency = default_saliency();
     LogPolarSegmenter::Params logpolar;
     VisuomotorMemory::Params memory;
-    std::size_t window = 10;           ///< N_c, samples (000 Table II)
+    std::size_t window = 10;           ///< N_c, samples (000 Table II), in [2, SlidingPearson::Params::max_window]
     double sampling_interval = 0.1;    ///< Δt_c, s (000 Table II)
     double threshold = 0.8;            ///< C(t) needed to store (000 §IV-A)
     double head_still_speed = 0.02;    ///< V_h above this: the head moves, q units/s (>= 0)

@@ -76,7 +76,7 @@ class ViewShiftEstimator {
  public:
   struct Params {
     int downscale = 1;              ///< frames are reduced by this factor (INTER_AREA) before correlating (>= 1)
-    double min_step = 0.01;         ///< pairs with |Δq_h| below this are skipped, posture units (> 0)
+    double min_step = 0.01;         ///< pairs with |Δq_h| below this (or above 1e100) are skipped, posture units (> 0)
     int peaks = 4;                  ///< candidate peaks of r (>= 1)
     double match_tolerance = 12.0;  ///< grey levels for a pixel to agree with a shift (>= 0)
     double min_agreement = 0.5;     ///< fraction of the overlap the winner must explain, [0, 1]

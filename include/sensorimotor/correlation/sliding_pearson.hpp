@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace sensorimotor {
@@ -33,12 +34,20 @@ class SlidingPearson {
  public:
   /// Parameters; the defaults are 000 Table II.
   struct Params {
-    std::size_t window = 10;    ///< N_c, samples in the window (>= 2).
+    std::size_t window = 10;    ///< N_c, samples in the window, in [2, max_window].
     double min_variance = 0.0;  ///< value() is empty when a window's variance (1/N)Σ x'² is <= this.
 
-    /// \throws InvalidArgument when window < 2 or min_variance is negative or not finite.
+    /// Largest window (two rings of 8 MB).
+    static constexpr std::size_t max_window = 1000000;
+
+    /// \throws InvalidArgument when window is outside [2, max_window] or min_variance is
+    /// negative or not finite.
     void validate() const {
-      check::at_least(static_cast<long long>(window), 2, "SlidingPearson::Params::validate", "window");
+      if (window < 2) check::fail("SlidingPearson::Params::validate", "window", "must be >= 2", std::to_string(window));
+      if (window > max_window) {
+        check::fail("SlidingPearson::Params::validate", "window", "must be <= " + std::to_string(max_window),
+                    std::to_string(window));
+      }
       check::non_negative(min_variance, "SlidingPearson::Params::validate", "min_variance");
     }
   };
@@ -50,11 +59,16 @@ class SlidingPearson {
   explicit SlidingPearson(const Params& params)
       : params_((params.validate(), params)), a_(params.window, 0.0), b_(params.window, 0.0) {}
 
+  /// Largest |sample|: squared deviations of larger ones overflow the sums (Inf, then NaN).
+  static constexpr double max_sample = 1e150;
+
   /// Appends one sample of each signal, forgetting the oldest when the window is full.
-  /// \throws InvalidArgument when `a` or `b` is not finite.
+  /// \throws InvalidArgument when `a` or `b` is not finite or exceeds max_sample in magnitude.
   void push(double a, double b) {
     check::finite(a, "SlidingPearson::push", "a");
     check::finite(b, "SlidingPearson::push", "b");
+    check::in_range(a, -max_sample, max_sample, "SlidingPearson::push", "a");
+    check::in_range(b, -max_sample, max_sample, "SlidingPearson::push", "b");
     const std::size_t n = a_.size();
     if (count_ == n) {
       accumulate(a_[next_], b_[next_], -1.0);

@@ -58,7 +58,7 @@ class LogPolarSegmenter {
  public:
   struct Params {
     double radius = 64.0;  ///< R, px (> 1): outermost sample radius
-    int rho_bins = 64;     ///< n_ρ ≥ 4
+    int rho_bins = 64;     ///< n_ρ ≥ 4 (n_ρ · n_θ ≤ 2^20)
     int theta_bins = 128;  ///< n_θ ≥ 8
     int smoothing = 3;     ///< half-width of the circular average of ξ_s, θ rows, 0 ≤ s < n_θ / 2
     bool rectify = true;   ///< rectified colour channels (see opponent())

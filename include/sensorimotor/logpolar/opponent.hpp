@@ -45,7 +45,7 @@ namespace detail {
 /// With `rectify`, negative R, G, B, Y are set to 0 (the broadly tuned colour channels of
 /// Itti, Koch and Niebur, which these formulas are): a colour then excites only its own
 /// channel, e.g. yellow raises Y (and R, G by half) but no longer drives B negative.
-/// \throws InvalidArgument when r, g or b is not finite.
+/// \throws InvalidArgument when r, g or b is not finite or not in [−1e30, 1e30].
 [[nodiscard]] inline OpponentValues opponent(float r, float g, float b, bool rectify = true);
 
 /// The channels of every pixel of a BGR image: five CV_32FC1 images of its size, indexed by
@@ -77,6 +77,10 @@ inline OpponentValues opponent(float r, float g, float b, bool rectify) {
   check::finite(r, "opponent", "r");
   check::finite(g, "opponent", "g");
   check::finite(b, "opponent", "b");
+  // Bounded too: the float sums of values near FLT_MAX overflow to ±Inf.
+  check::in_range(r, -1e30, 1e30, "opponent", "r");
+  check::in_range(g, -1e30, 1e30, "opponent", "g");
+  check::in_range(b, -1e30, 1e30, "opponent", "b");
   return detail::opponent_unchecked(r, g, b, rectify);
 }
 

@@ -18,7 +18,8 @@ struct TwoLevelSplit {
 /// ξ_s = argmin_k E(ξ_k) of 000 eq. (6)–(7) in O(n) with prefix sums: with the row centred on
 /// its mean and P_k = Σ_{i≤k} (v_i − mean), E(ξ_k) = total − P_k² n / ((k + 1)(n − 1 − k)).
 /// Ties go to the smallest k.
-/// \param values n finite numbers. \throws InvalidArgument when n < 2 or values is null.
+/// \param values n finite numbers of magnitude <= 1e100.
+/// \throws InvalidArgument when n < 2, values is null or a value is not finite or beyond ±1e100.
 [[nodiscard]] inline TwoLevelSplit two_level_split(const double* values, int n);
 
 }  // namespace sensorimotor
@@ -62,7 +63,11 @@ namespace sensorimotor {
 inline TwoLevelSplit two_level_split(const double* values, int n) {
   if (values == nullptr) check::fail("two_level_split", "values", "must not be null", "nullptr");
   if (n < 2) check::fail("two_level_split", "n", "must be >= 2", std::to_string(n));
-  for (int i = 0; i < n; ++i) check::finite(values[i], "two_level_split", "values[" + std::to_string(i) + "]");
+  for (int i = 0; i < n; ++i) {
+    check::finite(values[i], "two_level_split", "values[" + std::to_string(i) + "]");
+    // Bounded too: squared deviations of larger values overflow the sums (Inf, NaN).
+    check::in_range(values[i], -1e100, 1e100, "two_level_split", "values[" + std::to_string(i) + "]");
+  }
   return detail::split_row(values, n);
 }
 

@@ -194,6 +194,7 @@ class BiasedBabbling {
     }
     bool recalled = false;
     if (attract && recall != nullptr) {
+      recalled_.resize(params_.arm_home.size());  // a bad recall may have resized it; a no-op otherwise
       recalled = (*recall)(head_, recalled_);  // eq. (15)-(17) through the caller's memory
       if (recalled) {
         check::vector_size(recalled_, params_.arm_home.size(), "BiasedBabbling::next", "recall result");

@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
+#include <limits>
 #include <string>
 
 namespace sensorimotor {
@@ -26,16 +28,45 @@ inline void check_limits(const Eigen::VectorXd& q, const Eigen::VectorXd& q_min,
   }
 }
 
+// The affine map of normalize()/denormalize() element-wise: in double, and again in long
+// double where the double range or result is not finite (limits near ±1e308 make q_max − q_min Inf),
+// since differences and products of finite doubles cannot overflow there; a result beyond
+// double's range throws. `out` is written only when every element is finite.
+template <typename Map>
+void map_elements(const Eigen::VectorXd& x, const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
+                  Eigen::VectorXd& out, const char* function, const char* value_name, const char* result_name, Map map) {
+  bool wide = false;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    if (std::isfinite(q_max[i] - q_min[i]) && std::isfinite(static_cast<double>(map(x[i], q_min[i], q_max[i])))) continue;
+    const long double v = map(static_cast<long double>(x[i]), static_cast<long double>(q_min[i]), static_cast<long double>(q_max[i]));
+    if (!(std::abs(v) <= static_cast<long double>(std::numeric_limits<double>::max()))) {
+      check::fail(function, value_name, std::string("must map to a finite ") + result_name,
+                  check::to_text(x[i]) + " at index " + std::to_string(i));
+    }
+    wide = true;
+  }
+  out.resize(x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    const double v = map(x[i], q_min[i], q_max[i]);
+    out[i] = (!wide || (std::isfinite(q_max[i] - q_min[i]) && std::isfinite(v)))
+                 ? v
+                 : static_cast<double>(map(static_cast<long double>(x[i]), static_cast<long double>(q_min[i]), static_cast<long double>(q_max[i])));
+  }
+}
+
 }  // namespace detail
 
 /// n = 2 (q − q_min) / (q_max − q_min) − 1: −1 at the lower limit, +1 at the upper (000 §IV-A).
 /// Positions outside the limits map outside [−1, 1] (no clamping). q in rad (or m). Written
 /// into `n` (resized to q's size; no allocation when it has it).
-/// \throws InvalidArgument when the sizes differ, a value is not finite or q_min >= q_max somewhere.
+/// \throws InvalidArgument when the sizes differ, a value is not finite, q_min >= q_max somewhere
+/// or a result exceeds double's range.
 inline void normalize(const Eigen::VectorXd& q, const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
                       Eigen::VectorXd& n) {
   detail::check_limits(q, q_min, q_max, "normalize", "q");
-  n = (2.0 * (q - q_min).array() / (q_max - q_min).array() - 1.0).matrix();
+  detail::map_elements(q, q_min, q_max, n, "normalize", "q", "normalised position", [](auto x, auto lo, auto hi) {
+    return 2 * (x - lo) / (hi - lo) - 1;  // in x's type: double, or long double on overflow
+  });
 }
 
 /// The same, returning a new vector.
@@ -51,7 +82,9 @@ inline Eigen::VectorXd normalize(const Eigen::VectorXd& q, const Eigen::VectorXd
 inline void denormalize(const Eigen::VectorXd& n, const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
                         Eigen::VectorXd& q) {
   detail::check_limits(n, q_min, q_max, "denormalize", "n");
-  q = (q_min.array() + 0.5 * (n.array() + 1.0) * (q_max - q_min).array()).matrix();
+  detail::map_elements(n, q_min, q_max, q, "denormalize", "n", "position", [](auto x, auto lo, auto hi) {
+    return lo + 0.5 * (x + 1) * (hi - lo);
+  });
 }
 
 /// The same, returning a new vector.

@@ -87,26 +87,45 @@ class PidController {
 
   /// One control step: the velocity command of eq. (9) for target q^c and measured q,
   /// saturated. Returns a reference to the internal command (valid until the next call).
-  /// \throws InvalidArgument when a vector has the wrong size or a non-finite element.
+  /// \throws InvalidArgument when a vector has the wrong size or a non-finite element, or when
+  /// target − measured overflows.
   const Eigen::VectorXd& update(const Eigen::VectorXd& target, const Eigen::VectorXd& measured) {
     constexpr const char* f = "PidController::update";
     check::vector_size(target, joints(), f, "target");
     check::vector_size(measured, joints(), f, "measured");
     check::finite(target, f, "target");
     check::finite(measured, f, "measured");
+    for (Eigen::Index i = 0; i < joints(); ++i) {  // finite inputs whose difference overflows
+      if (!std::isfinite(target[i] - measured[i])) {
+        check::fail(f, "target - measured", "must be finite", check::to_text(target[i] - measured[i]) + " at index " + std::to_string(i));
+      }
+    }
     const Eigen::Index w = errors_.cols();
     errors_.col(next_) = target - measured;  // eq. (10)
     next_ = next_ + 1 == w ? 0 : next_ + 1;
     if (count_ < w) ++count_;
-    // Σ of the last W errors, recomputed from the ring (exact, no running-sum drift).
-    integral_.setZero();
-    for (Eigen::Index c = 0; c < count_; ++c) integral_ += errors_.col(c);
     const Eigen::Index current = next_ == 0 ? w - 1 : next_ - 1;
     for (Eigen::Index i = 0; i < joints(); ++i) {
+      double sum = 0.0;  // Σ of the last W errors, recomputed from the ring (no drift)
+      for (Eigen::Index c = 0; c < count_; ++c) sum += errors_(i, c);
       const double e = errors_(i, current);
       const double derivative = has_previous_ ? e - previous_error_[i] : 0.0;
-      const double u = params_.kp[i] * e + params_.ki[i] * integral_[i] + params_.kd[i] * derivative;  // eq. (9)
-      command_[i] = std::clamp(u, -params_.max_velocity[i], params_.max_velocity[i]);
+      const double u = params_.kp[i] * e + params_.ki[i] * sum + params_.kd[i] * derivative;  // eq. (9)
+      if (std::isfinite(u)) {
+        integral_[i] = sum;
+        command_[i] = std::clamp(u, -params_.max_velocity[i], params_.max_velocity[i]);
+      } else {
+        // Huge errors or gains overflow double (Inf − Inf = NaN): eq. (9) again in long double,
+        // where sums and products of finite doubles cannot overflow, then saturated.
+        long double wide_sum = 0.0L;
+        for (Eigen::Index c = 0; c < count_; ++c) wide_sum += errors_(i, c);
+        const long double wide_derivative = has_previous_ ? static_cast<long double>(e) - previous_error_[i] : 0.0L;
+        const long double wide_u = static_cast<long double>(params_.kp[i]) * e + static_cast<long double>(params_.ki[i]) * wide_sum +
+                                   static_cast<long double>(params_.kd[i]) * wide_derivative;
+        const long double limit = params_.max_velocity[i];
+        integral_[i] = static_cast<double>(wide_sum);
+        command_[i] = static_cast<double>(std::clamp(wide_u, -limit, limit));
+      }
       previous_error_[i] = e;
     }
     has_previous_ = true;

@@ -70,11 +70,11 @@ class MotionSaliency {
     double min_mean_difference = 0.1;
     /// Differences ≤ noise_floor are set to 0, grey levels in [0, 254] (0: eq. 1 unchanged).
     int noise_floor = 10;
-    /// At most this many tracked regions, K ≥ 0 (0: no regions).
+    /// At most this many tracked regions, K in [0, 256] (0: no regions).
     int max_regions = 4;
     /// An 8×8 cell moves when its mean I_f ≥ this, grey levels (> 0).
     double region_cell_mean = 2.0;
-    /// Moving cells up to 2 · region_link empty cells apart are one region, ≥ 0.
+    /// Moving cells up to 2 · region_link empty cells apart are one region, in [0, 100].
     int region_link = 2;
     /// Regions of fewer moving cells are ignored, ≥ 1.
     int region_min_cells = 2;
@@ -100,11 +100,11 @@ class MotionSaliency {
   /// Processes one frame. The first frame (after construction or reset()) only stores its
   /// grey image: no fresh point, zero mass. Later frames must have the first frame's size.
   /// \param frame BGR CV_8UC3.
-  /// \param stamp its time, s: finite and greater than the previous frame's.
+  /// \param stamp its time, s: finite and at least 1e-9 s after the previous frame's.
   /// \returns the result, valid until the next update() or reset() (copies are deep, or use
   /// the overload below).
   /// \throws InvalidArgument on an empty, non-CV_8UC3 or differently sized frame, a
-  /// non-finite stamp, or a stamp not after the previous one.
+  /// non-finite stamp, or a stamp less than 1e-9 s after the previous one.
   const SaliencyResult& update(const cv::Mat& frame, double stamp);
 
   /// The same, written into the caller-owned `out` (its region vector is reused: no allocation

@@ -28,6 +28,17 @@ void check_finite_matrix(const Eigen::DenseBase<Derived>& M, const char* functio
   }
 }
 
+// q_min[i] < q_max[i] for every joint of two equally sized, finite limit vectors.
+inline void check_limit_order(const Eigen::Ref<const Eigen::VectorXd>& q_min, const Eigen::Ref<const Eigen::VectorXd>& q_max,
+                              const char* function) {
+  for (Eigen::Index i = 0; i < q_min.size(); ++i) {
+    if (!(q_min[i] < q_max[i])) {
+      check::fail(function, "q_min[" + std::to_string(i) + "]", "must be < q_max = " + check::to_text(q_max[i]),
+                  check::to_text(q_min[i]));
+    }
+  }
+}
+
 // s = (A [p; 1])_3 must exceed this for p to count as in front of the camera: points within
 // 1e-12 (relative) of the camera plane are on it.
 inline double in_front_tolerance(const Calibration& A, const Eigen::Vector3d& p) {
@@ -59,9 +70,15 @@ inline ImageJacobian image_jacobian(const Calibration& A, const Eigen::Vector3d&
   }
   const double u = h.x() / s;
   const double v = h.y() / s;
+  if (!std::isfinite(u) || !std::isfinite(v)) {  // as project(): the pixel exceeds double's range
+    check::fail(function, argument_p, "must project to a finite pixel", "s = " + check::to_text(s));
+  }
   ImageJacobian J_im;  // eq. (2)
   J_im.row(0) = (A.row(0).head<3>() - u * A.row(2).head<3>()) / s;
   J_im.row(1) = (A.row(1).head<3>() - v * A.row(2).head<3>()) / s;
+  if (!J_im.allFinite()) {  // finite A and p whose pixel or derivatives exceed double's range
+    check::fail(function, argument_p, "must give a finite image Jacobian", "s = " + check::to_text(s));
+  }
   return J_im;
 }
 
@@ -70,7 +87,12 @@ inline void joint_limit_avoidance(const double* q, const double* q_min, const do
                                   double gain, double* q_n) {
   constexpr double kEdge = 1.5;  // 3 (q − mid)/range at q = q_min or q_max
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double x = 3.0 * (q[i] - 0.5 * (q_max[i] + q_min[i])) / (q_max[i] - q_min[i]);
+    double x = 3.0 * (q[i] - 0.5 * (q_max[i] + q_min[i])) / (q_max[i] - q_min[i]);
+    if (!std::isfinite(x) || !std::isfinite(q_max[i] - q_min[i])) {  // limits near ±1e308 overflow the mid-range and range: again in long double
+      x = static_cast<double>(std::clamp<long double>(3.0L * (q[i] - 0.5L * (static_cast<long double>(q_max[i]) + q_min[i])) /
+                                                          (static_cast<long double>(q_max[i]) - q_min[i]),
+                                                      -kEdge, kEdge));
+    }
     q_n[i] = -gain * std::tan(std::clamp(x, -kEdge, kEdge));  // eq. (9), K_ns = −gain
   }
 }

@@ -20,7 +20,7 @@ namespace sensorimotor::servo {
 /// of the camera (true for K [R | t] with K(2,2) = 1).
 /// \throws InvalidArgument when A or p is not finite, A's left 3×3 block is singular, or p
 ///         lies at or behind the camera plane (s <= 1e-12 ‖A_3‖ ‖[p; 1]‖, i.e. s <= 0 up to
-///         rounding).
+///         rounding), or the pixel (or, for image_jacobian(), a derivative) exceeds double's range.
 [[nodiscard]] inline Eigen::Vector2d project(const Calibration& A, const Eigen::Vector3d& p);
 
 /// The analytic 2×3 image Jacobian J_im = ∂(u, v)/∂(x, y, z) at p (001 eq. 2), px/m.
@@ -46,7 +46,8 @@ namespace sensorimotor::servo {
 /// The distance control alternative of 001 §II-B uses ‖p − C‖ ("the distance can be
 /// calculated using kinematics of the robot and extrinsic parameters of the camera, which
 /// can be extracted from the calibration matrix").
-/// \throws InvalidArgument when A is not finite or its left 3×3 block is singular.
+/// \throws InvalidArgument when A is not finite, its left 3×3 block is singular or C exceeds
+///         double's range.
 [[nodiscard]] inline Eigen::Vector3d camera_centre(const Calibration& A);
 
 // ---- implementation ----
@@ -59,7 +60,11 @@ inline Eigen::Vector2d project(const Calibration& A, const Eigen::Vector3d& p) {
     check::fail("project", "p", "must lie in front of the camera (s > 0 in s[u v 1] = A[p; 1])",
                 "s = " + check::to_text(h.z()));
   }
-  return h.head<2>() / h.z();
+  const Eigen::Vector2d uv = h.head<2>() / h.z();
+  if (!uv.allFinite()) {  // finite A and p whose pixel exceeds double's range
+    check::fail("project", "p", "must project to a finite pixel", "s = " + check::to_text(h.z()));
+  }
+  return uv;
 }
 
 inline ImageJacobian image_jacobian(const Calibration& A, const Eigen::Vector3d& p) {
@@ -70,8 +75,8 @@ inline ImageJacobian image_jacobian(const Calibration& A, const Eigen::Vector3d&
 inline Eigen::Vector3d camera_ray_null(const ImageJacobian& J_im) {
   constexpr const char* fn = "camera_ray_null";
   detail::check_finite_matrix(J_im, fn, "J_im");
-  const double nu = J_im.row(0).norm();
-  const double nv = J_im.row(1).norm();
+  const double nu = J_im.row(0).stableNorm();  // norm() overflows (or underflows) beyond 1e154 (1e-154)
+  const double nv = J_im.row(1).stableNorm();
   if (!(nu > 0.0) || !(nv > 0.0)) check::fail(fn, "J_im", "must have non-zero rows", "a zero row");
   const Eigen::Vector3d j_u = J_im.row(0).transpose() / nu;
   const Eigen::Vector3d j_v = J_im.row(1).transpose() / nv;
@@ -86,7 +91,9 @@ inline Eigen::Vector3d camera_ray_null(const ImageJacobian& J_im) {
 inline Eigen::Vector3d camera_centre(const Calibration& A) {
   detail::check_calibration(A, "camera_centre", "A");
   const Eigen::Matrix3d M = A.leftCols<3>();
-  return -M.partialPivLu().solve(A.col(3));
+  const Eigen::Vector3d C = -M.partialPivLu().solve(A.col(3));
+  if (!C.allFinite()) check::fail("camera_centre", "A", "must have a finite optical centre", "a non-finite -M^-1 a");
+  return C;
 }
 
 }  // namespace sensorimotor::servo

@@ -30,9 +30,9 @@ namespace sensorimotor::servo {
 /// not an error here (encoders can read slightly past a limit).
 ///
 /// \param q,q_min,q_max joint positions and limits, rad, one size n >= 1, q_min < q_max.
-/// \param gain          K >= 0, rad/s.
+/// \param gain          K in [0, 1e300], rad/s.
 /// \param q_n           output, size n (any contiguous vector; nothing is allocated).
-/// \throws InvalidArgument on sizes that disagree, NaN/Inf, q_min >= q_max or gain < 0.
+/// \throws InvalidArgument on sizes that disagree, NaN/Inf, q_min >= q_max or gain outside [0, 1e300].
 inline void joint_limit_avoidance(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& q_min,
                            const Eigen::Ref<const Eigen::VectorXd>& q_max, double gain, Eigen::Ref<Eigen::VectorXd> q_n);
 
@@ -55,12 +55,8 @@ inline void joint_limit_avoidance(const Eigen::Ref<const Eigen::VectorXd>& q, co
   check::finite(q_min, fn, "q_min");
   check::finite(q_max, fn, "q_max");
   check::non_negative(gain, fn, "gain");
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (!(q_min[i] < q_max[i])) {
-      check::fail(fn, "q_min[" + std::to_string(i) + "]", "must be < q_max = " + check::to_text(q_max[i]),
-                  check::to_text(q_min[i]));
-    }
-  }
+  check::in_range(gain, 0.0, 1e300, fn, "gain");  // K tan(3/2) ≈ 14.1 K must stay finite
+  detail::check_limit_order(q_min, q_max, fn);
   detail::joint_limit_avoidance(q.data(), q_min.data(), q_max.data(), n, gain, q_n.data());
 }
 

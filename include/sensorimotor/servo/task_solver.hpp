@@ -48,7 +48,7 @@ class TaskSolver {
   /// Decomposes J and returns q̇ = J^# e + P z (z empty: no secondary task).
   /// \param J m×n, 1 <= m <= kMaxTaskRows, 1 <= n <= kMaxJoints, finite.
   /// \param e size m, finite.  \param z size n or 0, finite.
-  /// \throws InvalidArgument on a violation.
+  /// \throws InvalidArgument on a violation, or when a singular value or q̇ exceeds double's range.
   const JointVector& solve(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e,
                            const Eigen::Ref<const Eigen::VectorXd>& z);
 
@@ -136,6 +136,9 @@ inline const JointVector& TaskSolver::solve(const Eigen::Ref<const Eigen::Matrix
   svd_.compute(J_, detail::kThinSvd);
   const auto& sigma = svd_.singularValues();
   const Eigen::Index k = sigma.size();
+  if (!std::isfinite(sigma[0])) {  // entries near 1e308: the largest σ exceeds double's range
+    check::fail(fn, "J", "must have finite singular values", "sigma_max = " + check::to_text(sigma[0]));
+  }
   const auto& U = svd_.matrixU();
   const auto& V = svd_.matrixV();
 
@@ -165,6 +168,9 @@ inline const JointVector& TaskSolver::solve(const Eigen::Ref<const Eigen::Matrix
     TaskVector w;
     w.noalias() = V_r.transpose() * z;
     dq_.noalias() -= V_r * w;
+  }
+  if (!dq_.allFinite()) {  // finite J, e, z whose q̇ exceeds double's range (|e| / σ with σ just above τ)
+    check::fail(fn, "e", "must give a finite dq = J^# e + P z", "a non-finite dq (sigma_min = " + check::to_text(sigma_min_) + ")");
   }
   return dq_;
 }

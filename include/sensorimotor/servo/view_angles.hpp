@@ -72,14 +72,13 @@ inline ViewAngles view_angles(const Eigen::Matrix3d& R) {
   ViewAngles out;
   const double cos_b = std::hypot(R(0, 0), R(1, 0));
   out.azimuth = std::atan2(-R(2, 0), cos_b);
-  if (cos_b > 1e-10) {
-    out.elevation = detail::half_open_atan2(R(2, 1), R(2, 2));
-    out.rotation = detail::half_open_atan2(R(1, 0), R(0, 0));
-  } else {  // b = ±π/2: R01 = ±sin(a ∓ c), R11 = cos(a ∓ c); report c = 0
-    const double sin_b = -R(2, 0) > 0.0 ? 1.0 : -1.0;
-    out.elevation = detail::half_open_atan2(sin_b * R(0, 1), R(1, 1));
-    out.rotation = 0.0;
-  }
+  // b = ±π/2 (gimbal lock): only a ∓ c is defined; report c = 0.
+  out.rotation = cos_b > 1e-10 ? detail::half_open_atan2(R(1, 0), R(0, 0)) : 0.0;
+  // a from row 1 of Rz(c)ᵀ R = Ry(b) Rx(a), which is (0, cos a, −sin a) whatever b: unlike
+  // (R21, R22) = cos b (sin a, cos a) it stays well conditioned near the gimbal lock, so a
+  // matrix that is a rotation only to 1e-6 still gives angles that recompose it.
+  const double cc = std::cos(out.rotation), sc = std::sin(out.rotation);
+  out.elevation = detail::half_open_atan2(sc * R(0, 2) - cc * R(1, 2), cc * R(1, 1) - sc * R(0, 1));
   return out;
 }
 

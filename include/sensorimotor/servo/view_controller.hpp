@@ -90,7 +90,7 @@ class ViewController {
     double gain_v = 1.0;          ///< K_p^v, 1/s
     double gain_size = 0.002;     ///< K_p^d, m/s per size unit (px)
     double gain_distance = 1.0;   ///< K_dist, 1/s
-    double joint_limit_gain = 0.1;  ///< K of joint_limit_avoidance, rad/s; 0 turns it off
+    double joint_limit_gain = 0.1;  ///< K of joint_limit_avoidance, rad/s, in [0, 1e300]; 0 turns it off
     TaskSolver::Params solver;
     /// \throws InvalidArgument on a negative or non-finite gain or invalid solver params.
     void validate() const;
@@ -104,8 +104,9 @@ class ViewController {
   /// One control cycle. \param q current joint positions, rad (size n; outside the limits
   /// the avoidance saturates, see joint_limit_avoidance()).
   /// \throws InvalidArgument on wrong sizes, NaN/Inf, a singular A, p at or behind the camera,
-  ///         size <= 0 (DepthLaw::size) or goal.depth <= 0, or when finite arguments overflow
-  ///         the task matrix or error (e.g. entries near 1e300).
+  ///         size <= 0 (DepthLaw::size) or goal.depth <= 0, image Jacobian rows that are
+  ///         parallel at p (|j_u × j_v| <= 1e-12), or when finite arguments overflow the task
+  ///         (e.g. entries near 1e300).
   const ViewCommand& step(const ViewObservation& observation, const ViewGoal& goal,
                           const Eigen::Ref<const Eigen::Matrix3Xd>& J_pos,
                           const Eigen::Ref<const Eigen::Matrix3Xd>& J_rot,
@@ -141,6 +142,7 @@ inline void ViewController::Params::validate() const {
   check::non_negative(gain_size, fn, "gain_size");
   check::non_negative(gain_distance, fn, "gain_distance");
   check::non_negative(joint_limit_gain, fn, "joint_limit_gain");
+  check::in_range(joint_limit_gain, 0.0, 1e300, fn, "joint_limit_gain");  // as joint_limit_avoidance()
   const int t = static_cast<int>(task);
   if (t < 0 || t > 2) check::fail(fn, "task", "must be a ViewTask", std::to_string(t));
   const int d = static_cast<int>(depth_law);
@@ -160,12 +162,7 @@ inline ViewController::ViewController(const Params& params, const Eigen::Ref<con
   check::vector_size(q_max, n, fn, "q_max");
   check::finite(q_min, fn, "q_min");
   check::finite(q_max, fn, "q_max");
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (!(q_min[i] < q_max[i])) {
-      check::fail(fn, "q_min[" + std::to_string(i) + "]", "must be < q_max = " + check::to_text(q_max[i]),
-                  check::to_text(q_min[i]));
-    }
-  }
+  detail::check_limit_order(q_min, q_max, fn);
   q_min_ = q_min;
   q_max_ = q_max;
   J_.setZero(rows(), n);
@@ -210,9 +207,16 @@ inline const ViewCommand& ViewController::step(const ViewObservation& observatio
   const ImageJacobian J_im = detail::image_jacobian(observation.A, observation.p, fn, "observation.p");
 
   // eq. (3), oriented away from the camera: j_u × j_v ∥ det(M) (p − C).
-  const Eigen::Vector3d j_u = J_im.row(0).transpose().normalized();
-  const Eigen::Vector3d j_v = J_im.row(1).transpose().normalized();
-  N_im_ = j_u.cross(j_v).normalized();
+  const Eigen::Vector3d j_u = J_im.row(0).transpose().stableNormalized();  // normalized() gives 0 past 1e154
+  const Eigen::Vector3d j_v = J_im.row(1).transpose().stableNormalized();
+  N_im_ = j_u.cross(j_v);
+  // Rows (nearly) parallel: N_im and [j_u j_v]^# of eq. (10) are undefined (a NaN task).
+  const double axes = N_im_.norm();
+  if (!(axes > 1e-12)) {
+    check::fail(fn, "observation", "must give image Jacobian rows that are not parallel (independent pixel axes at p)",
+                "|j_u x j_v| = " + check::to_text(axes));
+  }
+  N_im_ /= axes;
   if (det_M < 0.0) N_im_ = -N_im_;
 
   // eq. (6): [J_im; N_imᵀ] J_pos.
@@ -237,8 +241,9 @@ inline const ViewCommand& ViewController::step(const ViewObservation& observatio
     // eq. (10): J_dr = [j_u j_v]^# J_rot; with c = j_u·j_v, [j_u j_v]^# = [j_u − c j_v; j_v − c j_u]ᵀ / (1 − c²).
     const double c = j_u.dot(j_v);
     Eigen::Matrix<double, 2, 3> B_pinv;
-    B_pinv.row(0) = (j_u - c * j_v).transpose() / (1.0 - c * c);
-    B_pinv.row(1) = (j_v - c * j_u).transpose() / (1.0 - c * c);
+    // 1 − c² = |j_u × j_v|² for unit rows; computed as 1 − c² it cancels to 0 (NaN) near parallel.
+    B_pinv.row(0) = (j_u - c * j_v).transpose() / (axes * axes);
+    B_pinv.row(1) = (j_v - c * j_u).transpose() / (axes * axes);
     J_.middleRows<2>(3).noalias() = B_pinv * J_rot;
     e[3] = goal.s_u;
     e[4] = goal.s_v;
@@ -260,7 +265,11 @@ inline const ViewCommand& ViewController::step(const ViewObservation& observatio
   // reported here, in step's terms, rather than by the solver.
   detail::check_finite_matrix(J_, fn, "task matrix (from observation, J_pos, J_rot)");
   detail::check_finite_matrix(e, fn, "task error (from observation, goal, gains)");
-  command_.dq = solver_.solve(J_, e, command_.q_n);  // eq. (7) / (11)
+  try {
+    command_.dq = solver_.solve(J_, e, command_.q_n);  // eq. (7) / (11)
+  } catch (const InvalidArgument& error) {  // q̇ beyond double's range, said in step's terms
+    check::fail(fn, "task (from observation, goal, J_pos, J_rot)", "must give a finite joint velocity", error.what());
+  }
   command_.rows = m;
   command_.rank = solver_.rank();
   command_.sigma_min = solver_.sigma_min();
