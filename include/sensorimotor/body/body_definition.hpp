@@ -35,8 +35,11 @@ struct BodyObservation {
 ///
 /// Every frame updates the motion saliency (eq. 1–3). Every sampling interval Δt_c the arm
 /// speed V_a = |q̇_a| (eq. 8, from the postures of consecutive samples) and the speed V_s of
-/// each candidate (its mean over the frames of the interval, 0 while it does not move) enter
-/// one sliding Pearson correlation C(t) per candidate over the last N_c samples (eq. 12–14).
+/// each candidate enter one sliding Pearson correlation C(t) per candidate over the last N_c
+/// samples (eq. 12–14). V_s, px/s: for a region seen at both ends of the interval, its
+/// displacement over the interval divided by Δt_c, |X_s(t) − X_s(t − Δt_c)| / Δt_c; otherwise
+/// the mean of the per-frame |Ẋ_s| (eq. 3) over the frames of the interval, counting 0 for a
+/// frame in which its point was held (did not move).
 /// The candidate with the highest C(t) is stored when
 ///   C(t) ≥ threshold (0.8, §IV-A) and the head is still (V_h ≤ head_still_speed, §IV-B),
 /// by segmenting the blob around its salient point on a log-polar grid (eq. 4–7) and adding
