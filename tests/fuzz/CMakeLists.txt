@@ -44,6 +44,8 @@ sensorimotor_add_fuzzer(view_controller SOURCE view_controller.cpp LIBS sensorim
 sensorimotor_add_fuzzer(view_shift_estimator SOURCE view_shift_estimator.cpp LIBS sensorimotor::body)
 sensorimotor_add_fuzzer(body_definition SOURCE body_definition.cpp LIBS sensorimotor::body)
 sensorimotor_add_fuzzer(motor_pattern SOURCE motor_pattern.cpp LIBS sensorimotor::body)
+sensorimotor_add_fuzzer(vocabulary_learn SOURCE vocabulary_learn.cpp LIBS sensorimotor::vocabulary)
+sensorimotor_add_fuzzer(vocabulary_load SOURCE vocabulary_load.cpp LIBS sensorimotor::vocabulary)
 
 # "<name> <executable>" per line, for scripts/dev fuzz.
 file(GENERATE OUTPUT "${PROJECT_BINARY_DIR}/fuzzers.txt" CONTENT "${SENSORIMOTOR_FUZZERS}")
