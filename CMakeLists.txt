@@ -55,6 +55,7 @@ sensorimotor_add_module(vocabulary DEPENDS core)
 sensorimotor_add_module(body SOURCES src/body/body_definition.cpp src/body/motor_pattern.cpp src/body/body_explorer.cpp
                         src/body/view_shift_estimator.cpp
                         DEPENDS core robot saliency logpolar correlation memory motor)
+sensorimotor_add_module(approach SOURCES src/approach/colour_blobs.cpp src/approach/approach_loop.cpp DEPENDS core robot bayes)
 
 # The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.
 if(SENSORIMOTOR_BUILD_EXAMPLES OR SENSORIMOTOR_BUILD_TESTS OR SENSORIMOTOR_BUILD_BENCHMARKS)

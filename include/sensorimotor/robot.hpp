@@ -9,3 +9,4 @@
 #include <sensorimotor/robot/clock.hpp>
 #include <sensorimotor/robot/joint_group.hpp>
 #include <sensorimotor/robot/mobile_base.hpp>
+#include <sensorimotor/robot/walking_base.hpp>

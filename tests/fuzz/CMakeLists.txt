@@ -46,6 +46,11 @@ sensorimotor_add_fuzzer(body_definition SOURCE body_definition.cpp LIBS sensorim
 sensorimotor_add_fuzzer(motor_pattern SOURCE motor_pattern.cpp LIBS sensorimotor::body)
 sensorimotor_add_fuzzer(vocabulary_learn SOURCE vocabulary_learn.cpp LIBS sensorimotor::vocabulary)
 sensorimotor_add_fuzzer(vocabulary_load SOURCE vocabulary_load.cpp LIBS sensorimotor::vocabulary)
+sensorimotor_add_fuzzer(bayes_blob_features SOURCE bayes_blob_features.cpp LIBS sensorimotor::bayes)
+sensorimotor_add_fuzzer(bayes_net SOURCE bayes_net.cpp LIBS sensorimotor::bayes)
+sensorimotor_add_fuzzer(bayes_load SOURCE bayes_load.cpp LIBS sensorimotor::bayes)
+sensorimotor_add_fuzzer(approach_control SOURCE approach_control.cpp LIBS sensorimotor::approach)
+sensorimotor_add_fuzzer(approach_perception SOURCE approach_perception.cpp LIBS sensorimotor::approach)
 
 # "<name> <executable>" per line, for scripts/dev fuzz.
 file(GENERATE OUTPUT "${PROJECT_BINARY_DIR}/fuzzers.txt" CONTENT "${SENSORIMOTOR_FUZZERS}")

@@ -53,7 +53,9 @@ struct BlobMoments {
 
   /// (m10 / m00, m01 / m00), px; m00 must be > 0.
   [[nodiscard]] cv::Point2d centroid() const { return {m10 / m00, m01 / m00}; }
-  /// Central moments μ_pq = Σ (x − x̄)^p (y − ȳ)^q B, px^(2 + p + q); m00 must be > 0.
+  /// Central moments μ_pq = Σ (x − x̄)^p (y − ȳ)^q B, px^(2 + p + q); m00 must be > 0. They come
+  /// from the raw moments, so rounding leaves an absolute error of about 1e-16 m00 R² (R the
+  /// largest pixel coordinate): 1e-8 m00 px² in a 10⁴ px frame, more for blobs far off the origin.
   [[nodiscard]] double mu20() const { return std::max(0.0, m20 - m10 * m10 / m00); }
   [[nodiscard]] double mu02() const { return std::max(0.0, m02 - m01 * m01 / m00); }
   [[nodiscard]] double mu11() const { return m11 - m10 * m01 / m00; }

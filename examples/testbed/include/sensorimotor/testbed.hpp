@@ -5,6 +5,7 @@
 
 #include <sensorimotor/testbed/arm_world.hpp>
 #include <sensorimotor/testbed/arm7.hpp>
+#include <sensorimotor/testbed/can_table.hpp>
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/moving_shapes.hpp>
 #include <sensorimotor/testbed/omni_arena.hpp>
