@@ -50,6 +50,7 @@ sensorimotor_add_module(servo DEPENDS core)
 sensorimotor_add_module(bayes SOURCES src/bayes/persistence.cpp DEPENDS core)
 sensorimotor_add_module(egomotion DEPENDS core)
 sensorimotor_add_module(vocabulary DEPENDS core)
+sensorimotor_add_module(topomap DEPENDS core)
 
 # Loops: compose modules and talk to the robot only through the robot interfaces.
 sensorimotor_add_module(body SOURCES src/body/body_definition.cpp src/body/motor_pattern.cpp src/body/body_explorer.cpp

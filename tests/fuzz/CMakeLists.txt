@@ -46,6 +46,7 @@ sensorimotor_add_fuzzer(body_definition SOURCE body_definition.cpp LIBS sensorim
 sensorimotor_add_fuzzer(motor_pattern SOURCE motor_pattern.cpp LIBS sensorimotor::body)
 sensorimotor_add_fuzzer(vocabulary_learn SOURCE vocabulary_learn.cpp LIBS sensorimotor::vocabulary)
 sensorimotor_add_fuzzer(vocabulary_load SOURCE vocabulary_load.cpp LIBS sensorimotor::vocabulary)
+sensorimotor_add_fuzzer(topomap_graph SOURCE topomap_graph.cpp LIBS sensorimotor::topomap)
 sensorimotor_add_fuzzer(bayes_blob_features SOURCE bayes_blob_features.cpp LIBS sensorimotor::bayes)
 sensorimotor_add_fuzzer(bayes_net SOURCE bayes_net.cpp LIBS sensorimotor::bayes)
 sensorimotor_add_fuzzer(bayes_load SOURCE bayes_load.cpp LIBS sensorimotor::bayes)

@@ -1,0 +1,77 @@
+#pragma once
+/// \file
+/// The "valley" rule of 003 §4: a node is reached when the SSD to it shows a clear-cut minimum
+/// followed by a persistent increase.
+
+#include <sensorimotor/core/validate.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace sensorimotor::topomap {
+
+/// Detects a valley in a stream of SSD values d_1, d_2, …: with m = min_{i<=t} d_i reached at
+/// t_m, and D = max_{i<=t_m} d_i the highest value before it, the valley is passed at t when
+///   D − m >= depth                           (a clear-cut minimum: the SSD came down into it)
+///   d_i > m + rise for the last `persistence` samples, all after t_m   (a persistent increase).
+/// The robot has then passed the place; it was closest at t_m. depth and rise are in the SSD's
+/// units (e.g. ssd(), 0 to 1); they must exceed the SSD noise for the rule not to fire early.
+class ValleyDetector {
+ public:
+  struct Params {
+    double depth = 0.004;   ///< descent into the minimum, >= 0
+    double rise = 0.002;    ///< margin above the minimum that counts as an increase, >= 0
+    int persistence = 3;    ///< consecutive samples above m + rise, in [1, 1000]
+    void validate() const {
+      constexpr const char* fn = "ValleyDetector::Params::validate";
+      check::non_negative(depth, fn, "depth");
+      check::non_negative(rise, fn, "rise");
+      if (persistence < 1 || persistence > 1000) check::fail(fn, "persistence", "must be in [1, 1000]", std::to_string(persistence));
+    }
+  };
+
+  ValleyDetector() : ValleyDetector(Params()) {}
+  explicit ValleyDetector(const Params& params) : p_(params) { p_.validate(); }
+
+  [[nodiscard]] const Params& params() const { return p_; }
+
+  /// Feeds one value; true once the valley is passed (and on every later call until reset()).
+  /// \throws InvalidArgument when value is not finite.
+  bool push(double value) {
+    check::finite(value, "ValleyDetector::push", "value");
+    ++t_;
+    if (value < min_) {
+      min_ = value;
+      t_min_ = t_;
+      max_before_min_ = std::max(max_, value);
+      above_ = 0;
+    } else if (value > min_ + p_.rise) {
+      ++above_;
+    } else {
+      above_ = 0;
+    }
+    max_ = std::max(max_, value);
+    if (!passed_ && max_before_min_ - min_ >= p_.depth && above_ >= p_.persistence) passed_ = true;
+    return passed_;
+  }
+
+  [[nodiscard]] bool passed() const { return passed_; }
+  /// The smallest value so far and its sample number (1-based; 0 before any).
+  [[nodiscard]] double minimum() const { return min_; }
+  [[nodiscard]] long long minimum_at() const { return t_min_; }
+
+  void reset() { *this = ValleyDetector(p_); }
+
+ private:
+  Params p_;
+  long long t_ = 0, t_min_ = 0;
+  double min_ = std::numeric_limits<double>::infinity();
+  double max_ = -std::numeric_limits<double>::infinity();
+  double max_before_min_ = -std::numeric_limits<double>::infinity();
+  int above_ = 0;
+  bool passed_ = false;
+};
+
+}  // namespace sensorimotor::topomap
