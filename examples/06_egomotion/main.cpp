@@ -123,6 +123,7 @@ cv::Mat fig7_panel(const cv::Mat& image, const ego::ImageFlow& flow, const ego::
   cv::putText(left, title, {10, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   cv::Mat out;
   cv::hconcat(left, right, out);
+  cv::resize(out, out, cv::Size(), 0.75, 0.75, cv::INTER_AREA);
   return out;
 }
 
@@ -325,10 +326,6 @@ int main(int argc, char** argv) {
   cv::Mat fig7_image;
   if (!panels.empty()) cv::vconcat(panels, fig7_image);
   if (!fig7_image.empty() && !cv::imwrite(out_dir + "/egomotion_fig7_flow.png", fig7_image)) ++failures;
-  std::vector<double> et_translating;
-  for (const auto& o : all) {
-    if (o.nominal_v != 0.0) et_translating.push_back(o.e_t);
-  }
   tb::LinePlot fig8;
   fig8.title = "Fig. 8: errors on the direction of translation (translating movements)";
   fig8.x_label = "error (deg)";

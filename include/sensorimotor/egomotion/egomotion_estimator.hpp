@@ -56,7 +56,8 @@ struct Egomotion {
 /// - general mode: minimise Σ ρ(eᵢ/s) over |T| = 1 and Ω by Levenberg–Marquardt on
 ///   (T on the sphere through a 2-D tangent step, Ω ∈ ℝ³), from several starts — the linear
 ///   solution of eᵢ = T·cᵢ + P̂ᵢᵀ M P̂ᵢ (M symmetric, 9 unknowns, smallest eigenvector) and
-///   fixed directions — keeping the start with the least median |eᵢ|;
+///   fixed directions — each probed for 5 iterations; the one with the least median |eᵢ| is
+///   refined to convergence;
 /// - planar mode, for a differential robot whose camera axis is the rotation axis:
 ///   T = (cos φ, sin φ, 0), Ω = (0, 0, ω_z); ω_z is linear given φ, so φ is found on a 1°
 ///   grid of [0, π) from weighted moments and refined by Gauss–Newton on (φ, ω_z).
@@ -82,7 +83,7 @@ class EgomotionEstimator {
     Mode mode = Mode::general;
     Loss loss = Loss::cauchy;
     double loss_constant = 2.3849;    ///< c of the loss in units of s (Cauchy 2.3849, Huber 1.345)
-    int max_iterations = 50;          ///< per start
+    int max_iterations = 50;          ///< of the refined start (planar: reweightings)
     double tolerance = 1e-12;         ///< step (rad, and rad per time unit relative to 1 + |Ω|)
     int starts = 4;                   ///< general mode: the linear start plus starts − 1 fixed ones
     std::size_t min_vectors = 8;      ///< fewer: too_few_vectors
@@ -112,6 +113,8 @@ class EgomotionEstimator {
                 Egomotion& out);
 
  private:
+  static constexpr int kProbeIterations = 5;  // general mode: iterations each start is probed for
+
   struct Fit {
     Eigen::Vector3d T = Eigen::Vector3d::UnitY();
     Eigen::Vector3d Omega = Eigen::Vector3d::Zero();
@@ -157,7 +160,8 @@ class EgomotionEstimator {
   // Ω minimising Σ wᵢ eᵢ² for a fixed T (3×3 normal equations; planar: ω_z only).
   Eigen::Vector3d solve_omega(const Eigen::Vector3d& T) const;
   Eigen::Vector3d linear_start() const;
-  Fit fit_general(const Eigen::Vector3d& T0);
+  Fit start_general(const Eigen::Vector3d& T0);
+  void fit_general(Fit& fit, int iterations);
   Fit fit_planar();
   Eigen::Vector3d fit_rotation_only(double& flow_left);
 
@@ -166,7 +170,7 @@ class EgomotionEstimator {
   const std::vector<Eigen::Vector3d>* P_ = nullptr;
   const std::vector<Eigen::Vector3d>* U_ = nullptr;
   std::vector<Eigen::Vector3d> c_;
-  std::vector<double> e_, w_, abs_;
+  std::vector<double> e_, w_, abs_, trial_;
 };
 
 // ---- implementation ----
@@ -228,71 +232,79 @@ inline Eigen::Vector3d EgomotionEstimator::linear_start() const {
   return T.norm() > 1e-9 ? Eigen::Vector3d(T.normalized()) : Eigen::Vector3d(Eigen::Vector3d::UnitY());
 }
 
-inline EgomotionEstimator::Fit EgomotionEstimator::fit_general(const Eigen::Vector3d& T0) {
-  const std::size_t n = P_->size();
+inline EgomotionEstimator::Fit EgomotionEstimator::start_general(const Eigen::Vector3d& T0) {
   Fit fit;
   fit.T = T0.normalized();
-  std::fill(w_.begin(), w_.begin() + static_cast<std::ptrdiff_t>(n), 1.0);
+  std::fill(w_.begin(), w_.begin() + static_cast<std::ptrdiff_t>(P_->size()), 1.0);
   fit.Omega = solve_omega(fit.T);
+  return fit;
+}
+
+inline void EgomotionEstimator::fit_general(Fit& fit, int iterations) {
+  const std::size_t n = P_->size();
+  fit.converged = false;
   double lambda = 1e-3;
-  for (int it = 0; it < p_.max_iterations; ++it) {
-    fit.iterations = it + 1;
-    residuals(fit.T, fit.Omega);
-    reweight(robust_scale());
-    const double cost = weighted_cost();
-    if (!(cost > 0.0)) {
-      fit.converged = true;
-      break;
-    }
+  residuals(fit.T, fit.Omega);  // e_ holds the residuals of (fit.T, fit.Omega) from here on
+  for (int it = 0; it < iterations; ++it) {
+    ++fit.iterations;
+    const double scale = robust_scale();
     // Tangent basis of T.
     const Eigen::Vector3d a = std::abs(fit.T.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     const Eigen::Vector3d b1 = fit.T.cross(a).normalized(), b2 = fit.T.cross(b1);
     Eigen::Matrix<double, 5, 5> H = Eigen::Matrix<double, 5, 5>::Zero();
     Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero(), J;
+    double cost = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
+      const double w = weight(e_[i], scale);
+      w_[i] = w;
+      cost += w * e_[i] * e_[i];
       const Eigen::Vector3d& P = (*P_)[i];
       const Eigen::Vector3d d = c_[i] + fit.Omega - P.dot(fit.Omega) * P;  // ∂eᵢ/∂T
       J << d.dot(b1), d.dot(b2), fit.T - P.dot(fit.T) * P;                 // and ∂eᵢ/∂Ω
-      H.noalias() += w_[i] * J * J.transpose();
-      g.noalias() += w_[i] * e_[i] * J;
+      H.noalias() += w * J * J.transpose();
+      g.noalias() += (w * e_[i]) * J;
     }
-    bool accepted = false;
-    Eigen::Matrix<double, 5, 1> step = Eigen::Matrix<double, 5, 1>::Zero();
-    for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
+    if (!(cost > 0.0)) {
+      fit.converged = true;
+      break;
+    }
+    bool accepted = false, small = false;
+    for (int attempt = 0; attempt < 12 && !accepted && !small; ++attempt) {
       Eigen::Matrix<double, 5, 5> A = H;
       A.diagonal() += lambda * H.diagonal().cwiseMax(1e-300);
-      step = -A.ldlt().solve(g);
+      const Eigen::Matrix<double, 5, 1> step = -A.ldlt().solve(g);
       if (!step.allFinite()) {
         lambda *= 10.0;
         continue;
       }
+      // A step below the tolerance is convergence whether or not rounding lets it lower the cost.
+      small = step.head<2>().norm() + step.tail<3>().norm() / (1.0 + fit.Omega.norm()) <= p_.tolerance;
       const Eigen::Vector3d T = (fit.T + step[0] * b1 + step[1] * b2).normalized();
       const Eigen::Vector3d Omega = fit.Omega + step.tail<3>();
       double trial = 0.0;
       for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Vector3d& P = (*P_)[i];
         const double e = T.dot(c_[i]) + Omega.dot(T) - P.dot(Omega) * P.dot(T);
+        trial_[i] = e;
         trial += w_[i] * e * e;
       }
       if (trial <= cost) {
         fit.T = T;
         fit.Omega = Omega;
+        e_.swap(trial_);
         accepted = true;
         lambda = std::max(lambda * 0.3, 1e-12);
       } else {
         lambda *= 10.0;
       }
     }
-    const double size = step.head<2>().norm() + step.tail<3>().norm() / (1.0 + fit.Omega.norm());
-    if (!accepted || size <= p_.tolerance) {
-      fit.converged = accepted || size <= p_.tolerance;
+    if (small || !accepted) {
+      fit.converged = small;
       break;
     }
   }
-  residuals(fit.T, fit.Omega);
   for (std::size_t i = 0; i < n; ++i) abs_[i] = std::abs(e_[i]);
   fit.score = median(abs_, n);
-  return fit;
 }
 
 inline EgomotionEstimator::Fit EgomotionEstimator::fit_planar() {
@@ -434,6 +446,7 @@ inline void EgomotionEstimator::estimate(const std::vector<Eigen::Vector3d>& poi
     e_.resize(n);
     w_.resize(n);
     abs_.resize(n);
+    trial_.resize(n);
   }
   for (std::size_t i = 0; i < n; ++i) abs_[i] = velocities[i].norm();
   const double flow = median(abs_, n);
@@ -463,11 +476,16 @@ inline void EgomotionEstimator::estimate(const std::vector<Eigen::Vector3d>& poi
                                               {0.5774, -0.5774, 0.5774},           {-0.5774, -0.5774, 0.5774},
                                               {0.7071, 0, 0.7071}, {-0.7071, 0, 0.7071}, {0, 0.7071, 0.7071},
                                               {0, -0.7071, 0.7071}, {0.3827, 0.9239, 0}, {-0.3827, 0.9239, 0}};
-    best = fit_general(linear_start());
+    // Every start is probed for a few iterations; the best one is refined to convergence.
+    const int probe = std::min(p_.max_iterations, kProbeIterations);
+    best = start_general(linear_start());
+    fit_general(best, probe);
     for (int s = 1; s < p_.starts; ++s) {
-      const Fit fit = fit_general(Eigen::Vector3d(kStarts[s - 1][0], kStarts[s - 1][1], kStarts[s - 1][2]));
+      Fit fit = start_general(Eigen::Vector3d(kStarts[s - 1][0], kStarts[s - 1][1], kStarts[s - 1][2]));
+      fit_general(fit, probe);
       if (fit.score < best.score) best = fit;
     }
+    if (!best.converged && p_.max_iterations > probe) fit_general(best, p_.max_iterations - probe);
   }
   residuals(best.T, best.Omega);
   const double scale = robust_scale();

@@ -148,12 +148,15 @@ inline void UnifiedCamera::Params::validate() const {
 inline std::optional<Eigen::Vector2d> UnifiedCamera::project(const Eigen::Vector3d& P) const {
   constexpr const char* fn = "UnifiedCamera::project";
   check::finite(P, fn, "P");
-  const double R = P.stableNorm();
-  if (!(R > 0.0)) check::fail(fn, "P", "must be a non-zero point", "|P| = 0");
-  const double den = p_.l * R - P.z();
-  if (!(den > 1e-12 * R)) return std::nullopt;
+  const double largest = P.cwiseAbs().maxCoeff();
+  if (!(largest > 0.0)) check::fail(fn, "P", "must be a non-zero point", "|P| = 0");
+  // eq. (1) depends on the ray only: taken from P scaled to a largest component of 1, it
+  // stays finite for denormal points and for points whose norm overflows.
+  const Eigen::Vector3d ray = (P / largest).normalized();
+  const double den = p_.l - ray.z();
+  if (!(den > 1e-12)) return std::nullopt;
   const double s = (p_.l + p_.m) / den;  // eq. (1)
-  return Eigen::Vector2d(p_.cx + p_.fx * s * P.x(), p_.cy + p_.fy * s * P.y());
+  return Eigen::Vector2d(p_.cx + p_.fx * s * ray.x(), p_.cy + p_.fy * s * ray.y());
 }
 
 inline Eigen::Vector3d UnifiedCamera::back_project(const Eigen::Vector2d& pixel) const {
