@@ -51,3 +51,13 @@ if(TARGET example_06_egomotion)
     set_tests_properties(example.06_egomotion_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 900)
   endif()
 endif()
+
+# The acceptance of 002 §5 (Fig. 6-8) as a test, from the result lines of 05: deliberation on
+# always reaches the target, deliberation off at 300 ms step-by-step in >= 80 % of the trials,
+# and the net's margin p_d falls with the longer delay.
+if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_05_humanoid_approach)
+  add_test(NAME example.05_humanoid_approach_acceptance
+           COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:example_05_humanoid_approach>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/approach -P "${CMAKE_CURRENT_SOURCE_DIR}/05_humanoid_approach/check.cmake")
+  set_tests_properties(example.05_humanoid_approach_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 900)
+endif()
