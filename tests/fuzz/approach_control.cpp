@@ -46,7 +46,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The approach error: walking it brings the object to ζ*.
   sm::ApproachError e;
   if (fz::attempt([&] { e = sm::approach_error(observed, desired); }, {"approach_error"})) {
-    fz::require(std::isfinite(e.rho) && e.rho >= 0.0 && angle(e.theta) && angle(e.phi), "e = (ρ >= 0, θ, φ), finite, wrapped");
+    fz::require(std::isfinite(e.rho) && e.rho >= 0.0 && angle(e.theta) && angle(e.phi), "e = (ρ >= 0, θ, φ), finite, wrapped",
+                fz::text(e.rho) + " " + fz::text(e.theta) + " " + fz::text(e.phi) + " from observed (" + fz::text(observed.rho) + ", " +
+                    fz::text(observed.theta) + ", " + fz::text(observed.iota) + ", " + fz::text(observed.phi) + "), desired (" +
+                    fz::text(desired.rho) + ", " + fz::text(desired.theta) + ", " + fz::text(desired.iota) + ", " + fz::text(desired.phi) + ")");
     if (moderate(observed) && moderate(desired)) {
       const sm::PlanarMotion m{e.rho * std::cos(e.theta), e.rho * std::sin(e.theta), e.phi};
       const sm::EgoLocation seen = sm::anticipate(observed, m);
@@ -138,7 +141,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const Eigen::Vector3d p((*ego)[0] * std::cos((*ego)[1]), (*ego)[0] * std::sin((*ego)[1]), (*ego)[2]);
       const Eigen::Vector3d to = p - cam.centre(neck), ray = cam.ray(px, neck);
       if (to.norm() > 1e-6 && to.norm() < 1e6) {
-        fz::require(to.normalized().dot(ray) > 1.0 - 1e-6, "the ego-cylinder point lies ahead on the pixel's ray");
+        fz::require(to.normalized().dot(ray) > 1.0 - 1e-6, "the ego-cylinder point lies ahead on the pixel's ray",
+                    "cos " + fz::text(to.normalized().dot(ray)) + ", |to| " + fz::text(to.norm()) + ", ray (" + fz::text(ray.x()) + ", " +
+                        fz::text(ray.y()) + ", " + fz::text(ray.z()) + "), ego (" + fz::text((*ego)[0]) + ", " + fz::text((*ego)[1]) + ", " +
+                        fz::text((*ego)[2]) + "), neck (" + fz::text(neck[0]) + ", " + fz::text(neck[1]) + "), px (" + fz::text(px.x) + ", " +
+                        fz::text(px.y) + "), pivot z " + fz::text(cam.pivot.z()));
       }
     }
     // The look-at law.

@@ -49,10 +49,18 @@ namespace detail {
 inline double wrap_angle(double a) { return std::remainder(a, 2.0 * 3.14159265358979323846); }
 inline void check_location(const EgoLocation& z, const char* function, const char* argument) {
   for (const double v : {z.rho, z.theta, z.iota, z.phi}) check::finite(v, function, argument);
-  if (z.rho < 0.0) check::fail(function, argument, "must have rho >= 0", check::to_text(z.rho));
+  // Beyond 1e6 m (the ego-cylinder's largest radius) the planar sums of eq. (2) lose meaning and overflow near 1e154.
+  if (!(z.rho >= 0.0 && z.rho <= 1e6)) check::fail(function, argument, "must have rho in [0, 1e6] m", check::to_text(z.rho));
+  // Angles and heights beyond 1e6 (rad, m) overflow their differences near DBL_MAX.
+  for (const double v : {z.theta, z.iota, z.phi}) {
+    if (!(std::abs(v) <= 1e6)) check::fail(function, argument, "must have theta, iota, phi within +-1e6", check::to_text(v));
+  }
 }
 inline void check_motion(const PlanarMotion& m, const char* function, const char* argument) {
-  for (const double v : {m.dx, m.dy, m.dyaw}) check::finite(v, function, argument);
+  for (const double v : {m.dx, m.dy, m.dyaw}) {
+    check::finite(v, function, argument);
+    if (!(std::abs(v) <= 1e6)) check::fail(function, argument, "must have dx, dy, dyaw within +-1e6 (m, rad)", check::to_text(v));
+  }
 }
 }  // namespace detail
 
@@ -82,7 +90,7 @@ inline ApproachError approach_error(const EgoLocation& observed, const EgoLocati
 /// The motion of G over dt at the constant velocity v (002 §4: "an ideal noise-free robot,
 /// moving at constant velocity v = [ẋ, ẏ, ω] along the time interval Δt"): the exact planar
 /// exponential, of which 002's m = v Δt is the first-order form (equal when ω = 0).
-/// \throws InvalidArgument on a non-finite velocity or dt < 0.
+/// \throws InvalidArgument on a non-finite velocity or dt < 0, or a motion beyond double's range.
 inline PlanarMotion constant_velocity_motion(const robot::PlanarVelocity& v, double dt) {
   constexpr const char* fn = "constant_velocity_motion";
   for (const double c : {v.vx, v.vy, v.omega}) check::finite(c, fn, "v");
@@ -101,6 +109,10 @@ inline PlanarMotion constant_velocity_motion(const robot::PlanarVelocity& v, dou
   m.dx = (a * v.vx - b * v.vy) * dt;
   m.dy = (b * v.vx + a * v.vy) * dt;
   m.dyaw = th;
+  if (!(std::isfinite(m.dx) && std::isfinite(m.dy) && std::isfinite(m.dyaw))) {  // finite v and dt whose product overflows
+    check::fail(fn, "v, dt", "must give a finite motion v dt", "v = (" + check::to_text(v.vx) + ", " + check::to_text(v.vy) + ", " +
+                                                                   check::to_text(v.omega) + "), dt = " + check::to_text(dt));
+  }
   return m;
 }
 
@@ -116,7 +128,8 @@ inline PlanarMotion compose(const PlanarMotion& first, const PlanarMotion& secon
 
 /// ζ̃: the localisation of a static object after G moves by m (002 §4, Table 2's prediction):
 /// p' = R(−m_yaw) (p − m_xy), φ' = φ − m_yaw, ι unchanged.
-/// \throws InvalidArgument on a non-finite input or ρ < 0.
+/// \throws InvalidArgument on a non-finite input, ρ outside [0, 1e6] m, an angle, ι or motion
+/// component beyond ±1e6.
 inline EgoLocation anticipate(const EgoLocation& last, const PlanarMotion& m) {
   constexpr const char* fn = "anticipate";
   detail::check_location(last, fn, "last");
@@ -126,6 +139,9 @@ inline EgoLocation anticipate(const EgoLocation& last, const PlanarMotion& m) {
   const double x = c * px + s * py, y = -s * px + c * py;
   EgoLocation out;
   out.rho = std::hypot(x, y);
+  if (!std::isfinite(out.rho)) {  // a finite motion near 1e308 whose difference with the location overflows
+    check::fail(fn, "m", "must give a finite location (|m| within double's range of the object)", "dx = " + check::to_text(m.dx));
+  }
   out.theta = out.rho > 0.0 ? std::atan2(y, x) : 0.0;
   out.iota = last.iota;
   out.phi = detail::wrap_angle(last.phi - m.dyaw);
@@ -143,10 +159,11 @@ struct NeckCamera {
   double fx = 288.6, fy = 288.6;   ///< px: 58° horizontal field of view at 320 px (Nao's camera)
   double cx = 159.5, cy = 119.5;   ///< px
   cv::Size size{320, 240};
-  Eigen::Vector3d pivot{0.0, 0.0, 0.42};          ///< neck pivot in G, m
-  Eigen::Vector3d camera_in_head{0.05, 0.0, 0.06};  ///< optical centre in H, m
+  Eigen::Vector3d pivot{0.0, 0.0, 0.42};          ///< neck pivot in G, m (each coordinate within ±1000)
+  Eigen::Vector3d camera_in_head{0.05, 0.0, 0.06};  ///< optical centre in H, m (each coordinate within ±1000)
 
-  /// \throws InvalidArgument on non-positive focal lengths or size, or a non-finite field.
+  /// \throws InvalidArgument on non-positive focal lengths or size, a non-finite field, or a
+  /// pivot or camera_in_head coordinate beyond ±1000 m.
   void validate() const {
     constexpr const char* fn = "NeckCamera::validate";
     check::positive(fx, fn, "fx");
@@ -158,7 +175,19 @@ struct NeckCamera {
     }
     check::finite(pivot, fn, "pivot");
     check::finite(camera_in_head, fn, "camera_in_head");
+    // A neck: offsets beyond a kilometre lose the ray's direction to rounding (a pivot at
+    // 1e30 m puts the ego-cylinder point off the pixel's ray).
+    if (!(pivot.cwiseAbs().maxCoeff() <= kMaxOffset)) {
+      check::fail(fn, "pivot", "must lie within 1000 m of G's origin in every coordinate", check::to_text(pivot.cwiseAbs().maxCoeff()));
+    }
+    if (!(camera_in_head.cwiseAbs().maxCoeff() <= kMaxOffset)) {
+      check::fail(fn, "camera_in_head", "must lie within 1000 m of the pivot in every coordinate",
+                  check::to_text(camera_in_head.cwiseAbs().maxCoeff()));
+    }
   }
+
+  /// Largest |coordinate| of pivot and camera_in_head, m.
+  static constexpr double kMaxOffset = 1000.0;
 
   /// G_R_H for neck = (α, β), rad.
   [[nodiscard]] Eigen::Matrix3d G_R_head(const Eigen::Vector2d& neck) const {
@@ -185,8 +214,9 @@ struct NeckCamera {
 /// F1' of 002 Table 2 (Fig. 4): where the ray through pixel px meets the ego-cylinder of radius
 /// ρ (the last observed distance), as (ρ, θ, ι). Empty when the ray does not reach the cylinder
 /// in front of the camera (vertical rays, or the camera outside it).
-/// \throws InvalidArgument on a non-finite pixel or neck, or ρ outside [1e-12, 1e6] m (a larger ρ
-/// overflows ρ², found by fuzz_approach_control).
+/// \throws InvalidArgument on a non-finite pixel or neck, a pixel whose ray is not finite
+/// (|px − c| / f beyond double), or ρ outside [1e-12, 1e6] m (a larger ρ overflows ρ²; both
+/// found by fuzz_approach_control).
 inline std::optional<Eigen::Vector3d> ego_cylinder_point(const NeckCamera& camera, const cv::Point2d& px,
                                                          const Eigen::Vector2d& neck, double rho) {
   constexpr const char* fn = "ego_cylinder_point";
@@ -195,6 +225,10 @@ inline std::optional<Eigen::Vector3d> ego_cylinder_point(const NeckCamera& camer
   check::finite(neck, fn, "neck");
   check::in_range(rho, 1e-12, 1e6, fn, "rho");
   const Eigen::Vector3d c = camera.centre(neck), d = camera.ray(px, neck);
+  if (!d.allFinite()) {  // (px − c) / f beyond double (a pixel near 1e308 or f near 1e-300)
+    check::fail(fn, "px", "must give a finite ray through the camera (|px - c| / f within double's range)",
+                "(" + check::to_text(px.x) + ", " + check::to_text(px.y) + ")");
+  }
   const double A = d.head<2>().squaredNorm(), B = c.head<2>().dot(d.head<2>()), C = c.head<2>().squaredNorm() - rho * rho;
   if (!(A > 1e-12) || !(C < 0.0)) return std::nullopt;
   const double t = (-B + std::sqrt(B * B - A * C)) / A;  // C < 0: one root ahead of the camera
