@@ -70,7 +70,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (std::abs(v.vx) < 1e100 && std::abs(v.vy) < 1e100 && std::abs(v.omega) < 1e100 && dt < 1e100) {
       fz::require(std::isfinite(m.dx) && std::isfinite(m.dy), "a moderate twist gives a finite motion");
       const double travel = std::hypot(v.vx, v.vy) * dt;
-      fz::require(std::hypot(m.dx, m.dy) <= travel * (1.0 + 1e-9) + 1e-300, "the chord is no longer than the path");
+      // (The absolute slack scales with dt: denormal velocities keep one significant bit.)
+      fz::require(std::hypot(m.dx, m.dy) <= travel * (1.0 + 1e-9) + 1e-300 * std::max(1.0, dt), "the chord is no longer than the path",
+                  fz::text(std::hypot(m.dx, m.dy)) + " > " + fz::text(travel) + " for v (" + fz::text(v.vx) + ", " + fz::text(v.vy) + ", " +
+                      fz::text(v.omega) + "), dt " + fz::text(dt));
     }
     sm::EgoLocation ahead;
     if (fz::attempt([&] { ahead = sm::anticipate(observed, m); }, {"anticipate"})) {
