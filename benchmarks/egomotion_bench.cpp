@@ -4,9 +4,13 @@
 // same tracks seen through a virtual pinhole of the forward hemisphere — with the floor a
 // memcpy of the 6000 doubles read; and FlowTracker::track (grid, forward–backward) on the
 // 320 × 320 frames against the same two cv::calcOpticalFlowPyrLK calls (forward, then
-// backward) on the images, with the floor a memcpy of both frames. Each benchmark reports
-// the translation-direction error (deg) of its estimate as the counter t_err_deg.
+// backward) on the images, with the floor a memcpy of both frames. Each estimator benchmark
+// reports the translation-direction error (deg) of its estimate in its label, t_err_deg=…
+// (a label, not a user counter: Google Benchmark's CSV output needs every run to have the
+// same counters).
 #include "bench_common.hpp"
+
+#include <cstdio>
 
 #include <sensorimotor/egomotion.hpp>
 #include <sensorimotor/testbed/omni_arena.hpp>
@@ -99,8 +103,9 @@ void estimator_bench(benchmark::State& state, ego::EgomotionEstimator::Mode mode
     benchmark::DoNotOptimize(r.T.data());
     benchmark::ClobberMemory();
   }
-  state.counters["t_err_deg"] = error;
-  state.counters["w_err_deg_s"] = std::abs(r.Omega.z() * kDeg - 4.0);
+  char label[96];
+  std::snprintf(label, sizeof label, "t_err_deg=%.3f w_err_deg_s=%.4f", error, std::abs(r.Omega.z() * kDeg - 4.0));
+  state.SetLabel(label);
 }
 
 const bool registered = [] {
@@ -117,8 +122,9 @@ const bool registered = [] {
       benchmark::DoNotOptimize(peer_error(tracks, mask, R, t));
       benchmark::ClobberMemory();
     }
-    state.counters["t_err_deg"] = error;
-    state.counters["vectors"] = static_cast<double>(tracks.a.size());
+    char label[96];
+    std::snprintf(label, sizeof label, "t_err_deg=%.3f vectors=%zu", error, tracks.a.size());
+    state.SetLabel(label);
   });
   add("BM_Egomotion_Floor/1000vectors", [](benchmark::State& state) { memcpy_floor(state, 1000 * 6 * sizeof(double)); });
 
@@ -134,7 +140,7 @@ const bool registered = [] {
       benchmark::DoNotOptimize(out.flows.data());
       benchmark::ClobberMemory();
     }
-    state.counters["tracks"] = static_cast<double>(out.size());
+    state.SetLabel("tracks=" + std::to_string(out.size()));
   });
   add("BM_TrackFlow_Peer/320x320", [](benchmark::State& state) {
     const Flows& f = flows();
