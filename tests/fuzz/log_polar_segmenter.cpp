@@ -194,7 +194,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fz::require(ok == valid, "segment throws exactly on a bad frame or a centre outside it");
     if (have_kept) fz::require(into_kept && ok ? true : same_blob(kept, kept_before), "a kept blob survives later segment() calls");
     if (!ok) continue;
-    check_blob(*seg, *blob, before, centre);
+    fz::require(blob == (into_kept ? &kept : &seg->blob()), "segment returns blob(), or writes the caller's blob");
+    check_blob(*seg, seg->blob(), before, centre);  // the segmenter's own blob; the kept one must equal it
     if (into_kept) {
       fz::require(same_blob(kept, seg->blob()), "segment(frame, centre, out) writes what segment(frame, centre) returns");
       kept_before = kept;  // a deep copy (DeepMat)

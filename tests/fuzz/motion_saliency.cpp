@@ -209,7 +209,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     fz::require(fz::same_pixels(frame, before), "update does not modify the frame");
     if (!ok) continue;
-    check_result(*saliency, *result, before, previous_gray, !have, stamp, max_id);
+    fz::require(result == (into_kept ? &kept : &saliency->result()), "update returns result(), or writes the caller's result");
+    check_result(*saliency, saliency->result(), before, previous_gray, !have, stamp, max_id);  // a kept result must equal it
     have = true;
     have_size = frame.size();
     last_stamp = stamp;
