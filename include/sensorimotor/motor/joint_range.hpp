@@ -29,28 +29,32 @@ inline void check_limits(const Eigen::VectorXd& q, const Eigen::VectorXd& q_min,
 }
 
 // The affine map of normalize()/denormalize() element-wise: in double, and again in long
-// double where the double range or result is not finite (limits near ±1e308 make q_max − q_min Inf),
-// since differences and products of finite doubles cannot overflow there; a result beyond
-// double's range throws. `out` is written only when every element is finite.
+// double where the double range is not finite or the result is not below 1e300 (limits near
+// ±1e308 make q_max − q_min Inf; near DBL_MAX the double result may round into range), since
+// differences and products of finite doubles cannot overflow there; a result beyond double's
+// range throws. `out` is written only when every element is finite.
 template <typename Map>
 void map_elements(const Eigen::VectorXd& x, const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
                   Eigen::VectorXd& out, const char* function, const char* value_name, const char* result_name, Map map) {
-  bool wide = false;
+  const auto in_double = [&](Eigen::Index i, double& v) {
+    v = map(x[i], q_min[i], q_max[i]);
+    return std::isfinite(q_max[i] - q_min[i]) && std::abs(v) < 1e300;
+  };
+  const auto wide = [&](Eigen::Index i) {
+    return map(static_cast<long double>(x[i]), static_cast<long double>(q_min[i]), static_cast<long double>(q_max[i]));
+  };
   for (Eigen::Index i = 0; i < x.size(); ++i) {
-    if (std::isfinite(q_max[i] - q_min[i]) && std::isfinite(static_cast<double>(map(x[i], q_min[i], q_max[i])))) continue;
-    const long double v = map(static_cast<long double>(x[i]), static_cast<long double>(q_min[i]), static_cast<long double>(q_max[i]));
-    if (!(std::abs(v) <= static_cast<long double>(std::numeric_limits<double>::max()))) {
+    double v = 0.0;
+    if (in_double(i, v)) continue;
+    if (!(std::abs(wide(i)) <= static_cast<long double>(std::numeric_limits<double>::max()))) {
       check::fail(function, value_name, std::string("must map to a finite ") + result_name,
                   check::to_text(x[i]) + " at index " + std::to_string(i));
     }
-    wide = true;
   }
   out.resize(x.size());
   for (Eigen::Index i = 0; i < x.size(); ++i) {
-    const double v = map(x[i], q_min[i], q_max[i]);
-    out[i] = (!wide || (std::isfinite(q_max[i] - q_min[i]) && std::isfinite(v)))
-                 ? v
-                 : static_cast<double>(map(static_cast<long double>(x[i]), static_cast<long double>(q_min[i]), static_cast<long double>(q_max[i])));
+    double v = 0.0;
+    out[i] = in_double(i, v) ? v : static_cast<double>(wide(i));
   }
 }
 
