@@ -89,9 +89,14 @@ void fuzz_projection(fz::Input& in) {
                 "image_jacobian throws beyond project only when a derivative exceeds double's range", message);
   }
   Eigen::Vector3d C;
-  const bool ok_c = fz::attempt([&] { C = sv::camera_centre(A); }, {"camera_centre"});
+  std::string centre_message;
+  const bool ok_c = fz::attempt([&] { C = sv::camera_centre(A); }, {"camera_centre"}, &centre_message);
   if (!finite_all(A)) fz::require(!ok_c, "camera_centre throws on a non-finite A");
-  if (ok) fz::require(ok_c, "a calibration that projects has an optical centre");
+  // (Documented: a finite A whose centre −M⁻¹ a exceeds double's range throws, though it projects.)
+  if (ok) {
+    fz::require(ok_c || centre_message.find("finite optical centre") != std::string::npos,
+                "a calibration that projects has an optical centre (or one beyond double's range)", centre_message);
+  }
   if (ok_c) {
     fz::require(fz::all_finite(C), "the optical centre is finite");
     const Eigen::Vector3d h = A.leftCols<3>() * C + A.col(3);
@@ -103,6 +108,7 @@ void fuzz_projection(fz::Input& in) {
   const Eigen::Vector3d h = A.leftCols<3>() * p + A.col(3);
   fz::require(h.z() > 0.0, "a projected point has s > 0");
   fz::require(fz::near(uv.x() * h.z(), h.x(), 1e-9) && fz::near(uv.y() * h.z(), h.y(), 1e-9), "s [u v 1] = A [p; 1] (eq. 1)");
+  if (!ok_j) return;  // (a derivative beyond double's range, checked above)
   fz::require(fz::all_finite(J), "J_im is finite");
   // J_im (p − C) = 0: a move along the ray does not move the pixel (where the products fit double).
   if (fz::all_finite(C) && fz::max_abs(p - C) < 1e150 && fz::max_abs(J) < 1e150) {
@@ -134,7 +140,12 @@ void fuzz_projection(fz::Input& in) {
     const Eigen::Vector3d d = p - C;
     const Eigen::Vector3d ray = d.stableNormalized();
     // (Moderate geometry only: with |p - C| near 1e200 the rows of J_im differ by 1e-200.)
-    if (std::abs(det) > 1e-6 * std::pow(A.leftCols<3>().norm(), 3) && fz::max_abs(d) < 1e12 && d.norm() > 1e-9) {
+    // (And a moderate scale of M: at |M| below 1e-6 J_im's rows lose their direction to rounding.)
+    const double m_norm = A.leftCols<3>().norm();
+    // (And rows of J_im that are not nearly parallel: N_im's direction error grows as 1 / |j_u × j_v|.)
+    const double axes = J.row(0).stableNormalized().cross(J.row(1).stableNormalized()).norm();
+    if (std::abs(det) > 1e-3 * std::pow(m_norm, 3) && m_norm > 1e-6 && m_norm < 1e6 && axes > 1e-3 && fz::max_abs(d) < 1e12 &&
+        d.norm() > 1e-9) {
       fz::require(std::abs(std::abs(N.dot(ray)) - 1.0) <= 1e-6, "N_im is parallel to p - C",
                   "N.ray = " + std::to_string(N.dot(ray)) + ", det " + std::to_string(det) + ", |p - C| " + std::to_string((p - C).norm()) +
                       ", |C| " + std::to_string(C.norm()) + ", |M| " + std::to_string(A.leftCols<3>().norm()));
