@@ -109,13 +109,7 @@ void ApproachLoop::record_command(double now, const robot::PlanarDisplacement& d
   // The constant twist that reaches d in T: log(d) / T (the inverse of constant_velocity_motion).
   const double th = d.dyaw;
   double a, b;
-  if (std::abs(th) < 1e-6) {
-    a = 1.0 - th * th / 6.0;
-    b = th / 2.0 - th * th * th / 24.0;
-  } else {
-    a = std::sin(th) / th;
-    b = (1.0 - std::cos(th)) / th;
-  }
+  detail::twist_coefficients(th, a, b);
   const double det = a * a + b * b;  // V⁻¹ = [a b; −b a] / det
   Segment s;
   s.start = now;

@@ -56,6 +56,17 @@ inline void check_location(const EgoLocation& z, const char* function, const cha
     if (!(std::abs(v) <= 1e6)) check::fail(function, argument, "must have theta, iota, phi within +-1e6", check::to_text(v));
   }
 }
+// a = sin θ / θ, b = (1 − cos θ) / θ of V(θ) = [a, −b; b, a], which maps a constant planar
+// twist [ẋ; ẏ] over a turn θ to its displacement (series near θ = 0).
+inline void twist_coefficients(double th, double& a, double& b) {
+  if (std::abs(th) < 1e-6) {
+    a = 1.0 - th * th / 6.0;
+    b = th / 2.0 - th * th * th / 24.0;
+  } else {
+    a = std::sin(th) / th;
+    b = (1.0 - std::cos(th)) / th;
+  }
+}
 inline void check_motion(const PlanarMotion& m, const char* function, const char* argument) {
   for (const double v : {m.dx, m.dy, m.dyaw}) {
     check::finite(v, function, argument);
@@ -96,15 +107,9 @@ inline PlanarMotion constant_velocity_motion(const robot::PlanarVelocity& v, dou
   for (const double c : {v.vx, v.vy, v.omega}) check::finite(c, fn, "v");
   check::non_negative(dt, fn, "dt");
   const double th = v.omega * dt;
-  // V(θ) [ẋ; ẏ] dt with V = [sin θ/θ, −(1 − cos θ)/θ; (1 − cos θ)/θ, sin θ/θ] (series near 0).
+  // V(θ) [ẋ; ẏ] dt (detail::twist_coefficients).
   double a, b;
-  if (std::abs(th) < 1e-6) {
-    a = 1.0 - th * th / 6.0;
-    b = th / 2.0 - th * th * th / 24.0;
-  } else {
-    a = std::sin(th) / th;
-    b = (1.0 - std::cos(th)) / th;
-  }
+  detail::twist_coefficients(th, a, b);
   PlanarMotion m;
   m.dx = (a * v.vx - b * v.vy) * dt;
   m.dy = (b * v.vx + a * v.vy) * dt;
