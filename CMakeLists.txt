@@ -39,7 +39,7 @@ add_library(sensorimotor::sensorimotor ALIAS sensorimotor)
 target_compile_features(sensorimotor INTERFACE cxx_std_17)
 
 # One line per module: name, compiled sources (none = header-only), modules it uses.
-sensorimotor_add_module(core SOURCES src/core/image.cpp)
+sensorimotor_add_module(core SOURCES src/core/image.cpp src/core/storage.cpp)
 sensorimotor_add_module(robot DEPENDS core)
 sensorimotor_add_module(saliency SOURCES src/saliency/motion_saliency.cpp src/saliency/motion_kernel.cpp src/saliency/motion_kernel_baseline.cpp src/saliency/motion_kernel_avx2.cpp src/saliency/motion_kernel_avx512.cpp DEPENDS core)
 sensorimotor_add_module(logpolar SOURCES src/logpolar/log_polar_segmenter.cpp src/logpolar/split_kernel.cpp src/logpolar/split_kernel_baseline.cpp src/logpolar/split_kernel_avx2.cpp src/logpolar/split_kernel_avx512.cpp DEPENDS core)

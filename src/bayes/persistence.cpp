@@ -3,12 +3,12 @@
 #include <sensorimotor/bayes/discretizer.hpp>
 #include <sensorimotor/bayes/naive_bayes_net.hpp>
 
+#include <sensorimotor/core/storage.hpp>
 #include <sensorimotor/core/validate.hpp>
 
 #include <opencv2/core/persistence.hpp>
 
 #include <cstddef>
-#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,41 +18,6 @@ namespace {
 
 constexpr const char* kDiscretizerFormat = "sensorimotor.Discretizer";
 constexpr const char* kNetFormat = "sensorimotor.NaiveBayesNet";
-constexpr const char* kFileKinds = "must name a writable YAML, JSON or XML file";
-
-// Opens `path` for writing (checked first with an ofstream so that OpenCV logs nothing).
-void open_for_writing(cv::FileStorage& fs, const std::string& path, const char* function) {
-  if (!std::ofstream(path, std::ios::binary | std::ios::app)) check::fail(function, "path", kFileKinds, "'" + path + "'");
-  try {
-    fs.open(path, cv::FileStorage::WRITE);
-  } catch (const cv::Exception& e) {
-    check::fail(function, "path", kFileKinds, "'" + path + "' (" + e.what() + ")");
-  }
-  if (!fs.isOpened()) check::fail(function, "path", kFileKinds, "'" + path + "'");
-}
-
-void open_for_reading(cv::FileStorage& fs, const std::string& path, const char* function) {
-  constexpr const char* kinds = "must name a readable YAML, JSON or XML file";
-  if (!std::ifstream(path, std::ios::binary)) check::fail(function, "path", kinds, "'" + path + "'");
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    check::fail(function, "path", kinds, "'" + path + "' (" + e.what() + ")");
-  }
-  if (!fs.isOpened()) check::fail(function, "path", kinds, "'" + path + "'");
-}
-
-void check_header(const cv::FileStorage& fs, const char* format, int version, const char* function) {
-  const cv::FileNode f = fs["format"];
-  if (f.empty() || !f.isString() || f.string() != format) {
-    check::fail(function, "format", std::string("must be '") + format + "'", f.isString() ? "'" + f.string() + "'" : std::string("none"));
-  }
-  const cv::FileNode v = fs["version"];
-  if (v.empty() || !v.isInt()) check::fail(function, "version", "must be an integer", "none");
-  if (static_cast<int>(v) != version) {
-    check::fail(function, "version", "must be " + std::to_string(version), std::to_string(static_cast<int>(v)));
-  }
-}
 
 // A sequence node (XML writes an empty sequence as an empty element: a present NONE node).
 std::size_t sequence_size(const cv::FileNode& node, const std::string& name, const char* function) {
@@ -114,7 +79,7 @@ void write_matrix(cv::FileStorage& fs, const Matrix& m) {
 
 void Discretizer::save(const std::string& path) const {
   cv::FileStorage fs;
-  open_for_writing(fs, path, "Discretizer::save");
+  detail::storage::open_for_writing(fs, path, "Discretizer::save");
   fs << "format" << kDiscretizerFormat;
   fs << "version" << format_version;
   fs << "prototypes" << "[";
@@ -126,9 +91,9 @@ void Discretizer::save(const std::string& path) const {
 Discretizer Discretizer::load(const std::string& path) {
   constexpr const char* fn = "Discretizer::load";
   cv::FileStorage fs;
-  open_for_reading(fs, path, fn);
+  detail::storage::open_for_reading(fs, path, fn);
   try {
-    check_header(fs, kDiscretizerFormat, format_version, fn);
+    detail::storage::check_header(fs, kDiscretizerFormat, format_version, fn);
     const cv::FileNode node = fs["prototypes"];
     const std::size_t n = sequence_size(node, "prototypes", fn);
     if (n < 1 || n > max_features) {
@@ -147,7 +112,7 @@ Discretizer Discretizer::load(const std::string& path) {
 
 void NaiveBayesNet::save(const std::string& path) const {
   cv::FileStorage fs;
-  open_for_writing(fs, path, "NaiveBayesNet::save");
+  detail::storage::open_for_writing(fs, path, "NaiveBayesNet::save");
   fs << "format" << kNetFormat;
   fs << "version" << format_version;
   fs << "levels" << "[";
@@ -166,9 +131,9 @@ void NaiveBayesNet::save(const std::string& path) const {
 NaiveBayesNet NaiveBayesNet::load(const std::string& path) {
   constexpr const char* fn = "NaiveBayesNet::load";
   cv::FileStorage fs;
-  open_for_reading(fs, path, fn);
+  detail::storage::open_for_reading(fs, path, fn);
   try {
-    check_header(fs, kNetFormat, format_version, fn);
+    detail::storage::check_header(fs, kNetFormat, format_version, fn);
     const cv::FileNode levels_node = fs["levels"];
     const std::size_t F = sequence_size(levels_node, "levels", fn);
     if (F < 1 || F > max_features) check::fail(fn, "levels", "must hold 1 to " + std::to_string(max_features) + " features", std::to_string(F));

@@ -1,5 +1,6 @@
 #include <sensorimotor/memory/visuomotor_memory.hpp>
 
+#include <sensorimotor/core/storage.hpp>
 #include <sensorimotor/core/validate.hpp>
 
 #include <Eigen/QR>
@@ -7,10 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <limits>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -460,17 +458,8 @@ std::optional<Anticipation> VisuomotorMemory::anticipate(const Eigen::VectorXd& 
 }
 
 void VisuomotorMemory::save(const std::string& path) const {
-  // Checked first so that OpenCV does not log its own error.
-  if (!std::ofstream(path, std::ios::binary | std::ios::app)) {
-    check::fail("VisuomotorMemory::save", "path", "must name a writable YAML, JSON or XML file", "'" + path + "'");
-  }
   cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::WRITE);
-  } catch (const cv::Exception& e) {
-    check::fail("VisuomotorMemory::save", "path", "must name a writable YAML, JSON or XML file", "'" + path + "' (" + e.what() + ")");
-  }
-  if (!fs.isOpened()) check::fail("VisuomotorMemory::save", "path", "must name a writable YAML, JSON or XML file", "'" + path + "'");
+  detail::storage::open_for_writing(fs, path, "VisuomotorMemory::save");
   fs << "format" << kFormatName;
   fs << "version" << format_version;
   fs << "capacity" << static_cast<int>(params_.capacity);
@@ -497,34 +486,8 @@ void VisuomotorMemory::save(const std::string& path) const {
 }
 
 VisuomotorMemory VisuomotorMemory::load(const std::string& path) {
-  std::ifstream text(path, std::ios::binary);
-  if (!text) check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "'");
-  // save() writes text. OpenCV's parsers read it line by line as C strings: a NUL byte cuts a
-  // line short and the XML parser then dereferences NULL. Compressed files (.gz) are zlib's.
-  if (path.size() < 3 || path.compare(path.size() - 3, 3, ".gz") != 0) {
-    char buffer[4096];
-    std::size_t offset = 0;
-    while (text.read(buffer, sizeof buffer) || text.gcount() > 0) {
-      const auto n = static_cast<std::size_t>(text.gcount());
-      if (const void* nul = std::memchr(buffer, '\0', n)) {
-        check::fail(kLoad, "path", "must name a text file (YAML, JSON or XML)",
-                    "'" + path + "' with a NUL byte at offset " +
-                        std::to_string(offset + static_cast<std::size_t>(static_cast<const char*>(nul) - buffer)));
-      }
-      offset += n;
-    }
-  }
   cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "' (" + e.what() + ")");
-  } catch (const std::length_error& e) {
-    // OpenCV 4.6's YAML parser on a mutated key (e.g. ":t" for "dt") builds a string of
-    // negative length: std::length_error ("basic_string::_M_create"), not a cv::Exception.
-    check::fail(kLoad, "path", "must name a well-formed YAML, JSON or XML file", "'" + path + "' (" + e.what() + ")");
-  }
-  if (!fs.isOpened()) check::fail(kLoad, "path", "must name a readable YAML, JSON or XML file", "'" + path + "'");
+  detail::storage::open_for_reading(fs, path, kLoad);
   try {
     const cv::FileNode format = fs["format"];
     if (format.empty() || !format.isString() || format.string() != kFormatName) {

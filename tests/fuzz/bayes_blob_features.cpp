@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace fz = sensorimotor::fuzz;
@@ -107,8 +108,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   bool simple_scale = true;
   for (const cv::Point2d& p : poly) simple_scale = simple_scale && std::abs(p.x) <= 1e4 && std::abs(p.y) <= 1e4;
   if (simple_scale) {
+    // cv::contourArea works on float vertices: rounding each coordinate to float and summing the
+    // shoelace products in float costs up to a few float epsilons of sum |x_i y_j| + |x_j y_i|,
+    // which cancellation can make far larger than the area itself.
+    double products = 0.0;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const cv::Point2d& a = poly[i];
+      const cv::Point2d& b = poly[(i + 1) % poly.size()];
+      products += std::abs(a.x * b.y) + std::abs(b.x * a.y);
+    }
     const double area = cv::contourArea(as_float);
-    fz::require(std::abs(f.area - area) <= 1e-3 * (1.0 + area), "a polygon's F2 is cv::contourArea", fz::text(f.area) + " vs " + fz::text(area));
+    const double slack = 1e-9 * (1.0 + area) + 8.0 * std::numeric_limits<float>::epsilon() * products;
+    fz::require(std::abs(f.area - area) <= slack, "a polygon's F2 is cv::contourArea",
+                fz::text(f.area) + " vs " + fz::text(area) + " (slack " + fz::text(slack) + ")");
   }
   fz::require(std::isfinite(f.centroid.x) && std::isfinite(f.centroid.y), "a polygon's centroid is finite");
   check_box(f, "blob_features(polygon)", false);

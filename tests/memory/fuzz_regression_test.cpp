@@ -143,7 +143,8 @@ std::string saved_text(const std::string& path) {
 
 // The "std::length_error (basic_string::_M_create)" on mutated files, found by
 // fuzz_memory_load_yml: OpenCV's YAML parser throws it from FileStorage::open on a key that
-// starts with ':' (here "dt" mutated to ":t").
+// starts with ':' (here "dt" mutated to ":t"). core/storage.hpp's gate now refuses the line
+// before OpenCV reads it.
 TEST(FuzzRegression, MemoryLoadOfAMutatedYamlKey) {
   const std::string path = ::testing::TempDir() + "sensorimotor_mutated_key.yml";
   std::string text = saved_text(path);
@@ -151,7 +152,8 @@ TEST(FuzzRegression, MemoryLoadOfAMutatedYamlKey) {
   ASSERT_NE(dt, std::string::npos);
   text.replace(dt, 5, ":t: d");
   std::ofstream(path, std::ios::binary) << text;
-  SM_EXPECT_INVALID((void)sm::VisuomotorMemory::load(path), "VisuomotorMemory::load", "path", "well-formed", "_M_create");
+  SM_EXPECT_INVALID((void)sm::VisuomotorMemory::load(path), "VisuomotorMemory::load", "path", "subset cv::FileStorage writes",
+                    "a line must be '- value', 'key: value'");
   std::remove(path.c_str());
 }
 
@@ -163,6 +165,7 @@ TEST(FuzzRegression, MemoryLoadOfAFileWithANulByte) {
   ASSERT_EQ(text.compare(0, 14, "<?xml version="), 0);
   text.replace(14, 8, std::string(8, '\0'));
   std::ofstream(path, std::ios::binary) << text;
-  SM_EXPECT_INVALID((void)sm::VisuomotorMemory::load(path), "VisuomotorMemory::load", "path", "text file", "offset 14");
+  SM_EXPECT_INVALID((void)sm::VisuomotorMemory::load(path), "VisuomotorMemory::load", "path", "line 1: a NUL byte",
+                    "offset 14");
   std::remove(path.c_str());
 }

@@ -290,7 +290,7 @@ class MotorVocabulary {
   /// \throws InvalidArgument when the file cannot be written.
   void save(const std::string& path) const {
     cv::FileStorage fs;
-    detail::open_storage_for_writing(fs, path, "MotorVocabulary::save");
+    sensorimotor::detail::storage::open_for_writing(fs, path, "MotorVocabulary::save");
     fs << "format" << kFormat << "version" << format_version;
     fs << "mean" << "[" << mean_.x() << mean_.y() << "]";
     fs << "scale" << "[" << scale_.x() << scale_.y() << "]";
@@ -312,9 +312,9 @@ class MotorVocabulary {
   [[nodiscard]] static MotorVocabulary load(const std::string& path) {
     constexpr const char* fn = "MotorVocabulary::load";
     cv::FileStorage fs;
-    detail::open_storage_for_reading(fs, path, fn);
+    sensorimotor::detail::storage::open_for_reading(fs, path, fn);
     try {
-      detail::check_storage_header(fs, kFormat, format_version, fn);
+      sensorimotor::detail::storage::check_header(fs, kFormat, format_version, fn);
       const Eigen::Vector2d mean = read_pair(fs["mean"], "mean", fn);
       const Eigen::Vector2d scale = read_pair(fs["scale"], "scale", fn);
       const Eigen::Vector2d zero_band = read_pair(fs["zero_band"], "zero_band", fn);
