@@ -372,6 +372,14 @@ class JsonChecker {
       }
     }
     if (c == '"') return string();
+    // OpenCV's emitter spells the non-finite floats .Nan, .Inf and -.Inf (not JSON, but its
+    // reader takes them; a loader then refuses them where a value must be finite).
+    for (const std::string_view special : {std::string_view(".Nan"), std::string_view(".Inf"), std::string_view("-.Inf")}) {
+      if (text_.substr(pos_, special.size()) == special) {
+        pos_ += special.size();
+        return;
+      }
+    }
     if (c == '-' || is_digit(c)) return number();
     refuse_.at(pos_, std::string("a string, number, array or object, not '") + (c == '\0' ? std::string("end of file") : std::string(1, c)) + "'");
   }

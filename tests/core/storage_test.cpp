@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 
 namespace {
@@ -35,6 +37,11 @@ void write_sample(cv::FileStorage& fs) {
   fs << "negative" << -3;
   fs << "real" << -2.0000000000000001e-01;
   fs << "tiny" << 4.9406564584124654e-324;
+  fs << "not_finite" << "[" << std::numeric_limits<double>::quiet_NaN() << std::numeric_limits<double>::infinity()
+     << -std::numeric_limits<double>::infinity() << "]";
+  cv::Mat holes(1, 3, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  holes.at<float>(1) = 2.5f;
+  fs << "holes" << holes;
   fs << "word" << "front";
   fs << "spaced" << "turn left";
   fs << "quoted" << "a \"b\" & <c>";
@@ -67,6 +74,13 @@ void expect_sample(const cv::FileStorage& fs) {
   EXPECT_EQ(fs["records"].size(), 2u);
   EXPECT_EQ(static_cast<std::string>(fs["records"][1]["label"]), "w1");
   EXPECT_EQ(static_cast<int>(fs["nested"]["inner"]["x"]), 1);
+  EXPECT_TRUE(std::isnan(static_cast<double>(fs["not_finite"][0])));
+  EXPECT_EQ(static_cast<double>(fs["not_finite"][2]), -std::numeric_limits<double>::infinity());
+  cv::Mat holes;
+  fs["holes"] >> holes;
+  ASSERT_EQ(holes.size(), cv::Size(3, 1));
+  EXPECT_TRUE(std::isnan(holes.at<float>(0)));
+  EXPECT_EQ(holes.at<float>(1), 2.5f);
 }
 
 std::string refusal(const std::string& text) {
@@ -160,7 +174,8 @@ TEST(Storage, RefusesJsonOutsideTheEmittedSubset) {
   EXPECT_NE(refusal("{ \"a\": 01 }").find("a ',' or '}' after an object member"), std::string::npos);
   EXPECT_NE(refusal("{ \"a\": 1, }").find("a quoted string"), std::string::npos);
   EXPECT_NE(refusal("{ \"a\": 1 } x").find("text after the top-level object"), std::string::npos);
-  EXPECT_NE(refusal("{ \"a\": .Nan }").find("not '.'"), std::string::npos);
+  EXPECT_EQ(refusal("{ \"a\": [ .Nan, .Inf, -.Inf, 1.5 ] }"), "accepted");  // OpenCV's spelling
+  EXPECT_NE(refusal("{ \"a\": .5 }").find("not '.'"), std::string::npos);
 }
 
 TEST(Storage, RefusesBytesNoEmitterWrites) {

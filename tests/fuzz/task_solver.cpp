@@ -21,6 +21,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -94,9 +95,9 @@ void fuzz_solver(fz::Input& in) {
     for (Eigen::Index i = 0; i < k; ++i) {
       fz::require(std::isfinite(sigma[i]) && sigma[i] >= 0.0 && (i == 0 || sigma[i] <= sigma[i - 1]),
                   "singular values are finite, >= 0 and decreasing");
-      rank += sigma[i] > p.singular_threshold;
+      rank += sigma[i] > p.singular_threshold && sigma[i] >= std::numeric_limits<double>::min();
     }
-    fz::require(solver->rank() == rank, "rank = number of sigma > tau");
+    fz::require(solver->rank() == rank, "rank = number of sigma > tau and >= DBL_MIN");
     fz::require(solver->sigma_min() == sigma[k - 1], "sigma_min is the smallest singular value");
     fz::require(std::isfinite(solver->damping()) && solver->damping() >= 0.0 && solver->damping() <= p.max_damping * (1 + 1e-12),
                 "damping in [0, lambda_max]");
@@ -114,8 +115,18 @@ void fuzz_solver(fz::Input& in) {
     const double magnitude = (pinv.cwiseAbs() * e.cwiseAbs()).maxCoeff() + (z.size() ? z.cwiseAbs().maxCoeff() : 0.0);
     const double gap = ((*dq) - expected).cwiseAbs().maxCoeff();
     // (A formed J^# of a J beyond 1e150 has denormal entries, and below 1e-250 the products of
-    // e or z with U, V and the factors pass through denormals: compare at moderate scales.)
-    fz::require(gap <= 1e-9 * magnitude + 1e-300 || jmax > 1e150 || jmax < 1e-150 || magnitude < 1e-250 || !(magnitude < 1e300), "dq = J# e + P z (eq. 7, 11)",
+    // e or z with U, V and the factors pass through denormals: compare at moderate scales. So
+    // does a damped J^# of a σ near the denormal range, σ / (σ² + λ²) ≈ 1e-320, even for |J| ≈ 1:
+    // its few significant bits make the formed J^# e differ from the solver's V (f Uᵀ e).)
+    double pinv_min = std::numeric_limits<double>::infinity();
+    for (Eigen::Index c = 0; c < pinv.cols(); ++c) {
+      for (Eigen::Index r = 0; r < pinv.rows(); ++r) {
+        if (pinv(r, c) != 0.0) pinv_min = std::min(pinv_min, std::abs(pinv(r, c)));
+      }
+    }
+    fz::require(gap <= 1e-9 * magnitude + 1e-300 || jmax > 1e150 || jmax < 1e-150 || magnitude < 1e-250 || !(magnitude < 1e300) ||
+                    pinv_min < 1e-290,
+                "dq = J# e + P z (eq. 7, 11)",
                 "gap " + fz::text(gap) + ", magnitude " + fz::text(magnitude) + ", |J| " + std::to_string(jmax) +
                     ", |e| " + std::to_string(fz::max_abs(e)) + ", |z| " + std::to_string(fz::max_abs(z)));
     // An undamped, well-conditioned, full-row-rank task is met exactly.

@@ -84,6 +84,32 @@ TEST(FuzzRegression, TaskSolverRejectsResultsBeyondDouble) {
                     "singular values");
 }
 
+// fuzz_task_solver: with τ = 0 a denormal σ (8.6e-321) was kept; 1/σ overflowed, so solve()
+// threw "must give a finite dq" for an e whose exact q̇ is finite (and 0 · Inf gave NaN for
+// e = 0), and pseudo_inverse() was not finite. A σ below DBL_MIN now counts as dropped.
+TEST(FuzzRegression, TaskSolverDropsDenormalSingularValues) {
+  sv::TaskSolver::Params p;
+  p.singular_threshold = 0.0;
+  sv::TaskSolver solver(p);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2, 2);
+  J(0, 0) = 1.0;
+  J(1, 1) = 8.5572169859703901e-321;
+  for (const Eigen::Vector2d& e : {Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(1.0, 1e-20), Eigen::Vector2d::Zero().eval()}) {
+    const Eigen::VectorXd dq = solver.solve(J, e, Eigen::VectorXd());
+    EXPECT_EQ(solver.rank(), 1);
+    EXPECT_EQ(solver.sigma_min(), J(1, 1));
+    EXPECT_TRUE(dq.allFinite());
+    EXPECT_EQ(dq[0], e[0]);
+    EXPECT_EQ(dq[1], 0.0);
+    EXPECT_TRUE(solver.pseudo_inverse().allFinite());
+  }
+  // the smallest normal σ is kept (1/DBL_MIN = 4.5e307 is finite)
+  J(1, 1) = std::numeric_limits<double>::min();
+  (void)solver.solve(J, Eigen::Vector2d(1.0, 0.0), Eigen::VectorXd());
+  EXPECT_EQ(solver.rank(), 2);
+  EXPECT_TRUE(solver.pseudo_inverse().allFinite());
+}
+
 // fuzz_task_solver: joint limits near ±1e308 overflowed the mid-range and range (NaN q_n),
 // and a gain near DBL_MAX times tan(3/2) was Inf.
 TEST(FuzzRegression, JointLimitAvoidanceNearTheLimitsOfDouble) {

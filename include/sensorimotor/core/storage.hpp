@@ -20,8 +20,8 @@
 ///   [A-Za-z_][A-Za-z0-9_.-]* with at most a type_id="..." attribute, matching end tags, text
 ///   without '<' and with '&' only in &lt; &gt; &amp; &quot; &apos;; no comments, CDATA,
 ///   DOCTYPE or processing instructions after the prolog.
-/// - JSON: one object (RFC 8259 grammar) of strings, numbers, arrays and objects; strings with
-///   the escapes \" \\ \/ \b \f \n \r \t; no true/false/null.
+/// - JSON: one object (RFC 8259 grammar) of strings, numbers (and OpenCV's .Nan, .Inf, -.Inf),
+///   arrays and objects; strings with the escapes \" \\ \/ \b \f \n \r \t; no true/false/null.
 ///
 /// Compressed files (a path ending in .gz) are zlib's and go to OpenCV unchecked: the library
 /// has no zlib of its own to inflate them with (the fuzz targets read plain text).

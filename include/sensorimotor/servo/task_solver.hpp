@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace sensorimotor::servo {
@@ -32,7 +33,7 @@ namespace sensorimotor::servo {
 class TaskSolver {
  public:
   struct Params {
-    double singular_threshold = 1e-6;  ///< τ >= 0: σ <= τ counts as zero
+    double singular_threshold = 1e-6;  ///< τ >= 0: σ <= τ (and any σ below DBL_MIN) counts as zero
     double damping_band = 0.0;         ///< ε: σ < ε is damped; 0 turns damping off, else ε > τ
     double max_damping = 0.0;          ///< λ_max > 0 when damping is on
     /// \throws InvalidArgument on a negative or non-finite value, ε <= τ with ε > 0, or
@@ -54,7 +55,7 @@ class TaskSolver {
 
   /// The last q̇.
   [[nodiscard]] const JointVector& dq() const { return dq_; }
-  /// Number of σ_i > τ of the last J.
+  /// Number of σ_i > τ (and >= DBL_MIN) of the last J.
   [[nodiscard]] Eigen::Index rank() const { return rank_; }
   /// Smallest singular value (of min(m, n)) of the last J, dropped or not.
   [[nodiscard]] double sigma_min() const { return sigma_min_; }
@@ -70,6 +71,8 @@ class TaskSolver {
 
  private:
   [[nodiscard]] double inverse_factor(double sigma) const;
+  // σ > τ and σ >= DBL_MIN: a singular value the inverse uses.
+  [[nodiscard]] bool kept(double sigma) const;
 
   Params params_;
   Eigen::JacobiSVD<TaskMatrix> svd_;
@@ -105,12 +108,22 @@ inline TaskSolver::TaskSolver(const Params& params) : params_(params), svd_(kMax
   params_.validate();
 }
 
+// A denormal σ (below DBL_MIN, possible with τ = 0) counts as dropped too: 1/σ overflows, so
+// J^# would not be finite and 0 · Inf would make q̇ NaN even for e = 0.
+inline bool TaskSolver::kept(double sigma) const {
+  return sigma > params_.singular_threshold && sigma >= std::numeric_limits<double>::min();
+}
+
 inline double TaskSolver::inverse_factor(double sigma) const {
   const double band = params_.damping_band;
   if (band > 0.0 && sigma < band) {
     const double r = sigma / band;
     const double lambda2 = params_.max_damping * params_.max_damping * (1.0 - r * r);
-    return sigma / (sigma * sigma + lambda2);
+    const double d = sigma * sigma + lambda2;
+    if (d >= std::numeric_limits<double>::min()) return sigma / d;
+    // σ² + λ² underflows (σ and λ near 1e-300): the same factor as 1 / (σ + λ²/σ), λ unsquared.
+    const double lambda = params_.max_damping * std::sqrt(1.0 - r * r);
+    return 1.0 / (sigma + (lambda / sigma) * lambda);
   }
   return 1.0 / sigma;
 }
@@ -146,7 +159,7 @@ inline const JointVector& TaskSolver::solve(const Eigen::Ref<const Eigen::Matrix
   rank_ = 0;
   damping_ = 0.0;
   for (Eigen::Index i = 0; i < k; ++i) {
-    if (sigma[i] > params_.singular_threshold) {
+    if (kept(sigma[i])) {
       const double f = inverse_factor(sigma[i]);
       y_[i] *= f;
       ++rank_;
@@ -180,7 +193,7 @@ inline InverseMatrix TaskSolver::pseudo_inverse() const {
   const auto& sigma = svd_.singularValues();
   TaskVector f(sigma.size());
   for (Eigen::Index i = 0; i < sigma.size(); ++i) {
-    f[i] = sigma[i] > params_.singular_threshold ? inverse_factor(sigma[i]) : 0.0;
+    f[i] = kept(sigma[i]) ? inverse_factor(sigma[i]) : 0.0;
   }
   return svd_.matrixV() * f.asDiagonal() * svd_.matrixU().transpose();
 }
