@@ -47,6 +47,9 @@ sensorimotor_add_module(correlation DEPENDS core)
 sensorimotor_add_module(memory SOURCES src/memory/visuomotor_memory.cpp DEPENDS core)
 sensorimotor_add_module(motor DEPENDS core)
 sensorimotor_add_module(servo DEPENDS core)
+sensorimotor_add_module(segmentation SOURCES src/segmentation/background_model.cpp src/segmentation/color_gmm.cpp src/segmentation/snapshot_segmenter.cpp
+                        src/segmentation/pixel_kernels.cpp src/segmentation/pixel_kernels_baseline.cpp src/segmentation/pixel_kernels_avx2.cpp
+                        src/segmentation/pixel_kernels_avx512.cpp DEPENDS core)
 sensorimotor_add_module(bayes SOURCES src/bayes/persistence.cpp DEPENDS core)
 sensorimotor_add_module(egomotion DEPENDS core)
 sensorimotor_add_module(vocabulary DEPENDS core)

@@ -5,6 +5,8 @@ file(GLOB SENSORIMOTOR_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_D
 add_executable(sensorimotor_bench main.cpp ${SENSORIMOTOR_BENCH_SOURCES})
 target_link_libraries(sensorimotor_bench PRIVATE sensorimotor::sensorimotor sensorimotor::testbed benchmark::benchmark)
 target_compile_options(sensorimotor_bench PRIVATE ${SENSORIMOTOR_WARNINGS})
+# The segmentation peer (cv::BackgroundSubtractorMOG2) lives in video.
+target_link_libraries(sensorimotor_bench PRIVATE opencv_video)
 # The egomotion peer (cv::findEssentialMat + cv::recoverPose) lives in calib3d.
 target_link_libraries(sensorimotor_bench PRIVATE opencv_calib3d)
 

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # The test binaries of these modules count every operator new (support/allocation_counter.cpp
 # replaces it), so their tests can prove that a hot path allocates nothing.
-set(SENSORIMOTOR_ALLOCATION_COUNTED saliency logpolar servo memory motor body egomotion bayes approach)
+set(SENSORIMOTOR_ALLOCATION_COUNTED saliency logpolar servo memory motor body segmentation bayes egomotion approach)
 
 list(APPEND SENSORIMOTOR_ALLOCATION_COUNTED vocabulary topomap)
 

@@ -45,6 +45,14 @@ sensorimotor_add_fuzzer(view_controller SOURCE view_controller.cpp LIBS sensorim
 sensorimotor_add_fuzzer(view_shift_estimator SOURCE view_shift_estimator.cpp LIBS sensorimotor::body)
 sensorimotor_add_fuzzer(body_definition SOURCE body_definition.cpp LIBS sensorimotor::body)
 sensorimotor_add_fuzzer(motor_pattern SOURCE motor_pattern.cpp LIBS sensorimotor::body)
+sensorimotor_add_fuzzer(background_model SOURCE background_model.cpp LIBS sensorimotor::segmentation)
+sensorimotor_add_fuzzer(color_gmm SOURCE color_gmm.cpp LIBS sensorimotor::segmentation)
+sensorimotor_add_fuzzer(snapshot_segmenter SOURCE snapshot_segmenter.cpp LIBS sensorimotor::segmentation)
+# BackgroundModel::load and ColorGmm::load on fuzzed files (one source, SENSORIMOTOR_FUZZ_LOADER).
+sensorimotor_add_fuzzer(segmentation_load_background SOURCE segmentation_load.cpp LIBS sensorimotor::segmentation
+                        DEFINITIONS SENSORIMOTOR_FUZZ_LOADER=1)
+sensorimotor_add_fuzzer(segmentation_load_gmm SOURCE segmentation_load.cpp LIBS sensorimotor::segmentation
+                        DEFINITIONS SENSORIMOTOR_FUZZ_LOADER=2)
 sensorimotor_add_fuzzer(egomotion_camera SOURCE egomotion_camera.cpp LIBS sensorimotor::egomotion)
 sensorimotor_add_fuzzer(egomotion_estimator SOURCE egomotion_estimator.cpp LIBS sensorimotor::egomotion)
 sensorimotor_add_fuzzer(flow_tracker SOURCE flow_tracker.cpp LIBS sensorimotor::egomotion)

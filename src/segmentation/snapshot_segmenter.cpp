@@ -1,0 +1,436 @@
+#include <sensorimotor/segmentation/snapshot_segmenter.hpp>
+
+#include "kernels.hpp"
+
+#include <sensorimotor/core/validate.hpp>
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <utility>
+
+namespace sensorimotor {
+namespace {
+
+constexpr double kLogColourVolume = 16.635532333438686;  // log 256³
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMinWeight = 1e-6;
+
+void check_weights(const MixtureWeights& w, const char* fn, const char* name) {
+  const std::string n(name);
+  for (const auto& [v, field] : {std::pair{w.background, ".background"}, std::pair{w.hand, ".hand"}, std::pair{w.object, ".object"},
+                                 std::pair{w.outlier, ".outlier"}}) {
+    if (!(v > 0.0 && v < 1.0)) check::fail(fn, n + field, "must be in (0, 1)", check::to_text(v));
+  }
+  const double total = w.background + w.hand + w.object + w.outlier;
+  if (!(std::abs(total - 1.0) <= 1e-6)) check::fail(fn, name, "must sum to 1", check::to_text(total));
+}
+
+// Eigen-decomposition of a symmetric 2×2 matrix: λ1 >= λ2 and the unit major axis e1, its
+// sign chosen so that e1.x > 0 (or e1.y > 0 when e1.x = 0).
+struct Axes {
+  double l1 = 0, l2 = 0;
+  Eigen::Vector2d e1 = Eigen::Vector2d::UnitX();
+};
+
+Axes axes_of(const Eigen::Matrix2d& S) {
+  Axes out;
+  const double half_trace = 0.5 * (S(0, 0) + S(1, 1));
+  const double d = 0.5 * (S(0, 0) - S(1, 1));
+  const double r = std::hypot(d, S(0, 1));
+  out.l1 = half_trace + r;
+  out.l2 = half_trace - r;
+  if (r > 0.0) {
+    // (cos 2θ, sin 2θ) = (d, S01) / r: e1 = (cos θ, sin θ).
+    const double theta = 0.5 * std::atan2(S(0, 1), d);
+    out.e1 = Eigen::Vector2d(std::cos(theta), std::sin(theta));
+  }
+  if (out.e1.x() < 0.0 || (out.e1.x() == 0.0 && out.e1.y() < 0.0)) out.e1 = -out.e1;
+  return out;
+}
+
+// Σ with its eigenvalues clamped to [lo, hi].
+Eigen::Matrix2d clamp_eigenvalues(const Eigen::Matrix2d& S, double lo, double hi) {
+  const Axes a = axes_of(S);
+  const double l1 = std::clamp(a.l1, lo, hi), l2 = std::clamp(a.l2, lo, hi);
+  const Eigen::Vector2d e2(-a.e1.y(), a.e1.x());
+  return l1 * a.e1 * a.e1.transpose() + l2 * e2 * e2.transpose();
+}
+
+// Bilinear sample of a CV_8UC3 image and a CV_32F image of the same size at (x, y); pixels
+// outside are 0.
+void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colour[3], float& prob) {
+  const double fx0 = std::floor(x), fy0 = std::floor(y);
+  colour[0] = colour[1] = colour[2] = 0.0f;
+  prob = 0.0f;
+  if (!(fx0 >= -1.0 && fy0 >= -1.0 && fx0 < bgr.cols && fy0 < bgr.rows)) return;
+  const int x0 = static_cast<int>(fx0), y0 = static_cast<int>(fy0);
+  const float fx = static_cast<float>(x - fx0), fy = static_cast<float>(y - fy0);
+  const float w[4] = {(1.0f - fx) * (1.0f - fy), fx * (1.0f - fy), (1.0f - fx) * fy, fx * fy};
+  const bool inside = x0 >= 0 && y0 >= 0 && x0 + 1 < bgr.cols && y0 + 1 < bgr.rows;
+  for (int k = 0; k < 4; ++k) {
+    const int xx = x0 + (k & 1), yy = y0 + (k >> 1);
+    if (!inside && (xx < 0 || yy < 0 || xx >= bgr.cols || yy >= bgr.rows)) continue;
+    const std::uint8_t* c = bgr.data + static_cast<std::size_t>(yy) * bgr.step[0] + 3 * static_cast<std::size_t>(xx);
+    const float pk = reinterpret_cast<const float*>(p.data + static_cast<std::size_t>(yy) * p.step[0])[xx];
+    colour[0] += w[k] * c[0];
+    colour[1] += w[k] * c[1];
+    colour[2] += w[k] * c[2];
+    prob += w[k] * pk;
+  }
+}
+
+}  // namespace
+
+void SnapshotSegmenter::Params::validate() const {
+  constexpr const char* fn = "SnapshotSegmenter::Params::validate";
+  check_weights(initial_weights, fn, "initial_weights");
+  check::in_range(outlier_density, 1e-6, 1e6, fn, "outlier_density");
+  if (!(hand_border >= 0.0 && hand_border < 1.0)) check::fail(fn, "hand_border", "must be in [0, 1)", check::to_text(hand_border));
+  check::in_range(hand_border_sigma, 0.5, 100.0, fn, "hand_border_sigma");
+  check::in_range(initial_extent, 0.01, 10.0, fn, "initial_extent");
+  check::in_range(track_inflation, 1.0, 10.0, fn, "track_inflation");
+  check::in_range(max_iterations, 1, 1000, fn, "max_iterations");
+  check::in_range(tolerance, 1e-6, 100.0, fn, "tolerance");
+  check::in_range(min_object_mass, 0.0, 1e9, fn, "min_object_mass");
+  check::in_range(min_extent, 0.1, 1e4, fn, "min_extent");
+  check::in_range(ellipse_scale, 0.1, 10.0, fn, "ellipse_scale");
+  if (window_size.width < 8 || window_size.height < 8 || window_size.width > 1024 || window_size.height > 1024) {
+    check::fail(fn, "window_size", "must have each side in [8, 1024]", check::to_text(window_size));
+  }
+}
+
+SnapshotSegmenter::SnapshotSegmenter(BackgroundModel background, ColorGmm hand, const Params& params)
+    : params_((params.validate(), params)),
+      background_(std::move(background)),
+      hand_(std::move(hand)),
+      simd_(detail::fastest_segmentation_simd()) {
+  constexpr const char* fn = "SnapshotSegmenter";
+  if (!background_.frozen()) check::fail(fn, "background", "must be a frozen BackgroundModel", "an unfrozen model");
+  if (hand_.empty()) check::fail(fn, "hand", "must be a ColorGmm with components", "an empty model");
+  taps_ = detail::gaussian_taps(background_.params().smoothing_sigma);
+  hand_constants_.resize(static_cast<std::size_t>(hand_.size()) * detail::kHandFloats);
+  for (int k = 0; k < hand_.size(); ++k) {
+    float* h = hand_constants_.data() + static_cast<std::size_t>(k) * detail::kHandFloats;
+    const ColorGmm::Component& c = hand_.components()[static_cast<std::size_t>(k)];
+    const Eigen::Matrix3d& Li = hand_.inverse_factor_[static_cast<std::size_t>(k)];
+    for (int i = 0; i < 3; ++i) h[i] = static_cast<float>(c.mean[i]);
+    h[3] = static_cast<float>(Li(0, 0));
+    h[4] = static_cast<float>(Li(1, 0));
+    h[5] = static_cast<float>(Li(1, 1));
+    h[6] = static_cast<float>(Li(2, 0));
+    h[7] = static_cast<float>(Li(2, 1));
+    h[8] = static_cast<float>(Li(2, 2));
+    // (1 − β) 256³ ω_k N(·; Ī_k, Σ_k)
+    h[9] = static_cast<float>(hand_.log_scale_[static_cast<std::size_t>(k)] + kLogColourVolume + std::log1p(-params_.hand_border));
+    border_mean_ += c.weight * c.mean;
+  }
+  ensure_buffers();
+  // The result's buffers, so that the first segment() allocates as little as the others.
+  const cv::Size size = background_.size();
+  result_.probability.create(size, CV_32FC1);
+  result_.window.create(params_.window_size, CV_8UC3);
+  result_.window_probability.create(params_.window_size, CV_32FC1);
+  if (params_.record_likelihood) result_.negative_log_likelihood.reserve(static_cast<std::size_t>(params_.max_iterations) + 1);
+}
+
+void SnapshotSegmenter::ensure_buffers() {
+  const cv::Size size = background_.size();
+  const int stride = background_.stride_;
+  ratios_.create(2 * size.height, stride, CV_32FC1);
+  ratios_.setTo(cv::Scalar::all(0));
+  const std::size_t floats = detail::smoothing_scratch_floats(stride, static_cast<int>(taps_.size()) - 1) +
+                             static_cast<std::size_t>(stride) + static_cast<std::size_t>(stride) / 4 + 1;
+  scratch_.create(1, static_cast<int>(floats), CV_32FC1);
+}
+
+cv::Mat SnapshotSegmenter::background_ratio() const {
+  const cv::Size size = background_.size();
+  return ratios_(cv::Rect(0, 0, size.width, size.height));
+}
+
+cv::Mat SnapshotSegmenter::hand_ratio() const {
+  const cv::Size size = background_.size();
+  return ratios_(cv::Rect(0, size.height, size.width, size.height));
+}
+
+void SnapshotSegmenter::set_simd(detail::SegmentationSimd path) {
+  if (!detail::segmentation_simd_available(path)) {
+    check::fail("SnapshotSegmenter::set_simd", "path", "must be available on this CPU",
+                path == detail::SegmentationSimd::avx2 ? "avx2" : "avx512");
+  }
+  simd_ = path;
+}
+
+void SnapshotSegmenter::reset() { have_previous_ = false; }
+
+void SnapshotSegmenter::responsibilities(const Segmentation& at, cv::Mat& out) const {
+  constexpr const char* fn = "SnapshotSegmenter::responsibilities";
+  const Eigen::Matrix2d& S = at.covariance;
+  const double det = S.determinant();
+  if (!at.mean.allFinite() || !S.allFinite() || !(det > 0.0)) {
+    check::fail(fn, "at", "must hold a finite mean and a positive definite covariance", "det = " + check::to_text(det));
+  }
+  check_weights(at.weights, fn, "at.weights");
+  const cv::Size size = background_.size();
+  out.create(size, CV_32FC4);
+  const cv::Mat lb = background_ratio(), lh = hand_ratio();
+  const Eigen::Matrix2d inv = S.inverse();
+  const double log_k = std::log(static_cast<double>(size.area())) - std::log(2.0 * kPi) - 0.5 * std::log(det);
+  const MixtureWeights& w = at.weights;
+  const double clamp = detail::kLogClamp;
+  for (int y = 0; y < size.height; ++y) {
+    const float* b = lb.ptr<float>(y);
+    const float* h = lh.ptr<float>(y);
+    cv::Vec4f* o = out.ptr<cv::Vec4f>(y);
+    for (int x = 0; x < size.width; ++x) {
+      if (b[x] < 0.0f) {
+        o[x] = cv::Vec4f(0, 0, 0, 0);
+        continue;
+      }
+      const Eigen::Vector2d d(x - at.mean.x(), y - at.mean.y());
+      const double ratio_o = std::exp(std::max(log_k - 0.5 * d.dot(inv * d), -clamp));
+      const double tb = w.background * b[x], th = w.hand * h[x], to = w.object * ratio_o, tt = w.outlier * params_.outlier_density;
+      const double den = tb + th + to + tt;  // eq. (16); eq. (19) below
+      o[x] = cv::Vec4f(static_cast<float>(tb / den), static_cast<float>(th / den), static_cast<float>(to / den),
+                       static_cast<float>(tt / den));
+    }
+  }
+}
+
+const Segmentation& SnapshotSegmenter::segment(const cv::Mat& frame, const cv::Mat& disparity, const cv::Mat& excluded,
+                                               const std::optional<ObjectPrior>& prior) {
+  run(frame, disparity, excluded, prior, result_);
+  return result_;
+}
+
+void SnapshotSegmenter::segment(const cv::Mat& frame, const cv::Mat& disparity, const cv::Mat& excluded,
+                                const std::optional<ObjectPrior>& prior, Segmentation& out) {
+  run(frame, disparity, excluded, prior, out);
+}
+
+void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, const cv::Mat& excluded,
+                            const std::optional<ObjectPrior>& prior, Segmentation& out) {
+  constexpr const char* fn = "SnapshotSegmenter::segment";
+  const cv::Size size = background_.size();
+  check::image_type_size(frame, CV_8UC3, size, fn, "frame");
+  if (!disparity.empty()) {
+    if (!background_.has_disparity()) {
+      check::fail(fn, "disparity", "must be empty for a background model learned without disparity", "a disparity image");
+    }
+    check::image_type_size(disparity, CV_32FC1, size, fn, "disparity");
+  }
+  if (!excluded.empty()) check::image_type_size(excluded, CV_8UC1, size, fn, "excluded");
+  if (prior) {
+    check::finite(prior->mean, fn, "prior.mean");
+    if (!(prior->mean.cwiseAbs().maxCoeff() <= 1e6)) {
+      check::fail(fn, "prior.mean", "must lie within ±1e6 px", check::to_text(prior->mean.cwiseAbs().maxCoeff()));
+    }
+    const Eigen::Matrix2d& S = prior->covariance;
+    check::finite(S, fn, "prior.covariance");
+    if (!(std::abs(S(0, 1) - S(1, 0)) <= 1e-9 * (std::abs(S(0, 0)) + std::abs(S(1, 1))))) {
+      check::fail(fn, "prior.covariance", "must be symmetric", check::to_text(S(0, 1)) + " vs " + check::to_text(S(1, 0)));
+    }
+    const Axes ax = axes_of(S);
+    if (!(ax.l2 >= 1e-6 && ax.l1 <= 1e12)) {
+      check::fail(fn, "prior.covariance", "must have eigenvalues in [1e-6, 1e12]",
+                  "[" + check::to_text(ax.l2) + ", " + check::to_text(ax.l1) + "]");
+    }
+  }
+  if (&out.probability == &frame || &out.probability == &disparity || &out.probability == &excluded) {
+    check::fail(fn, "out", "must not hold an input image", "an input");
+  }
+
+  // Once per frame: smoothing, ℓ_b and ℓ_h (the paper's constant likelihoods).
+  const int stride = background_.stride_;
+  const std::size_t plane = static_cast<std::size_t>(size.height) * static_cast<std::size_t>(stride);
+  float* scratch = scratch_.ptr<float>();
+  detail::RatioArgs ra;
+  ra.smooth.bgr = frame.data;
+  ra.smooth.bgr_step = frame.step[0];
+  ra.smooth.width = size.width;
+  ra.smooth.height = size.height;
+  ra.smooth.stride = stride;
+  ra.smooth.taps = taps_.data();
+  ra.smooth.radius = static_cast<int>(taps_.size()) - 1;
+  detail::bind_smoothing_scratch(ra.smooth, scratch);
+  ra.row_disparity = scratch + detail::smoothing_scratch_floats(stride, ra.smooth.radius);
+  ra.row_excluded = reinterpret_cast<std::uint8_t*>(ra.row_disparity + stride);
+  ra.background = background_.planes_.ptr<float>();
+  ra.plane_floats = plane;
+  ra.use_disparity = !disparity.empty();
+  if (ra.use_disparity) {
+    const double s = background_.params().disparity_sigma;
+    ra.disparity = disparity.ptr<float>();
+    ra.disparity_step = disparity.step[0];
+    ra.disparity_gain = static_cast<float>(1.0 / (2.0 * s * s));
+    ra.disparity_log = static_cast<float>(std::log(background_.params().disparity_range) - 0.5 * std::log(2.0 * kPi * s * s));
+  }
+  if (!excluded.empty()) {
+    ra.excluded = excluded.data;
+    ra.excluded_step = excluded.step[0];
+  }
+  ra.components = hand_.size();
+  ra.hand = hand_constants_.data();
+  if (params_.hand_border > 0.0) {
+    const double sm2 = params_.hand_border_sigma * params_.hand_border_sigma;
+    ra.border = true;
+    for (int c = 0; c < 3; ++c) ra.border_mean[c] = static_cast<float>(border_mean_[c]);
+    ra.border_gain = static_cast<float>(1.0 / (2.0 * sm2));
+    ra.border_scale = static_cast<float>(params_.hand_border * std::exp(kLogColourVolume) / (2.0 * kPi * sm2));
+    ra.border_min_length2 = static_cast<float>(sm2);
+  }
+  ra.ratio_b = ratios_.ptr<float>();
+  ra.ratio_h = ra.ratio_b + plane;
+  detail::run_ratio_pass(simd_, ra);
+  const long long n = ra.valid;
+  const double pixels = static_cast<double>(size.area());
+
+  // Start of the object's Gaussian and the weights.
+  Eigen::Vector2d mean((size.width - 1) * 0.5, (size.height - 1) * 0.5);
+  Eigen::Matrix2d cov = Eigen::Vector2d(std::pow(params_.initial_extent * size.width, 2), std::pow(params_.initial_extent * size.height, 2))
+                            .asDiagonal();
+  MixtureWeights w = params_.initial_weights;
+  if (params_.track && have_previous_) {
+    mean = previous_mean_;
+    cov = previous_covariance_ * (params_.track_inflation * params_.track_inflation);
+    w = previous_weights_;
+  }
+  if (prior) {
+    mean = prior->mean;
+    cov = 0.5 * (prior->covariance + prior->covariance.transpose());
+  }
+  const double min_var = params_.min_extent * params_.min_extent;
+  const double max_var = std::pow(10.0 * std::max(size.width, size.height), 2);
+  cov = clamp_eigenvalues(cov, min_var, max_var);
+
+  const auto configure = [&](detail::EmArgs& e) {
+    e.ratio_b = ra.ratio_b;
+    e.ratio_h = ra.ratio_h;
+    e.width = size.width;
+    e.height = size.height;
+    e.stride = stride;
+    e.mx = static_cast<float>(mean.x());
+    e.my = static_cast<float>(mean.y());
+    const double det = cov.determinant();
+    e.a = static_cast<float>(cov(1, 1) / det);
+    e.b = static_cast<float>(-cov(0, 1) / det);
+    e.c = static_cast<float>(cov(0, 0) / det);
+    e.log_k = static_cast<float>(std::log(pixels) - std::log(2.0 * kPi) - 0.5 * std::log(det));  // log N p(u | Θ_o) at ū
+    e.wb = static_cast<float>(w.background);
+    e.wh = static_cast<float>(w.hand);
+    e.wo = static_cast<float>(w.object);
+    e.wt = static_cast<float>(w.outlier * params_.outlier_density);
+    e.likelihood = params_.record_likelihood;
+  };
+  const double log_uniform = std::log(std::exp(kLogColourVolume) * pixels);  // −log of the uniform density 1 / (256³ N)
+
+  if (params_.record_likelihood) out.negative_log_likelihood.reserve(static_cast<std::size_t>(params_.max_iterations) + 1);
+  out.negative_log_likelihood.clear();
+  out.iterations = 0;
+  out.converged = false;
+  bool lost = n == 0;
+  for (int it = 0; it < params_.max_iterations && !lost; ++it) {
+    detail::EmArgs e;
+    configure(e);
+    detail::run_em_pass(simd_, e);  // E-step, eq. (19)
+    if (params_.record_likelihood) out.negative_log_likelihood.push_back(static_cast<double>(n) * log_uniform - e.sum_log);  // eq. (18)
+    if (e.s0 < std::max(params_.min_object_mass, 1e-9)) {
+      lost = true;
+      break;
+    }
+    // M-step, eq. (20)–(21) with the object responsibilities; sums are relative to ū.
+    const Eigen::Vector2d shift(e.sx / e.s0, e.sy / e.s0);
+    Eigen::Matrix2d next;
+    next << e.sxx / e.s0 - shift.x() * shift.x(), e.sxy / e.s0 - shift.x() * shift.y(), e.sxy / e.s0 - shift.x() * shift.y(),
+        e.syy / e.s0 - shift.y() * shift.y();
+    next = clamp_eigenvalues(next, min_var, max_var);
+    MixtureWeights next_w = w;
+    if (params_.estimate_weights) {  // eq. (22)
+      const double nn = static_cast<double>(n);
+      next_w.object = std::max(e.s0 / nn, kMinWeight);
+      next_w.background = std::max(e.sb / nn, kMinWeight);
+      next_w.hand = std::max(e.sh / nn, kMinWeight);
+      next_w.outlier = std::max(1.0 - (e.s0 + e.sb + e.sh) / nn, kMinWeight);
+      const double total = next_w.object + next_w.background + next_w.hand + next_w.outlier;
+      next_w.object /= total;
+      next_w.background /= total;
+      next_w.hand /= total;
+      next_w.outlier /= total;
+    }
+    const double moved = shift.norm();
+    const double changed = (next - cov).norm();
+    const double dw = std::max({std::abs(next_w.object - w.object), std::abs(next_w.background - w.background),
+                                std::abs(next_w.hand - w.hand), std::abs(next_w.outlier - w.outlier)});
+    mean += shift;
+    cov = next;
+    w = next_w;
+    ++out.iterations;
+    if (moved <= params_.tolerance && changed <= 2.0 * params_.tolerance * std::sqrt(axes_of(cov).l1) &&
+        (!params_.estimate_weights || dw <= 1e-3)) {
+      out.converged = true;
+      break;
+    }
+  }
+
+  // Final E-step at the returned parameters: the probability image and the ellipse's fill.
+  out.probability.create(size, CV_32FC1);
+  const double k = params_.ellipse_scale;
+  detail::EmArgs e;
+  configure(e);
+  e.write = true;
+  e.inside_q = static_cast<float>(k * k);
+  e.probability = out.probability.ptr<float>();
+  e.probability_step = out.probability.step[0];
+  if (n > 0) {
+    detail::run_em_pass(simd_, e);
+    if (params_.record_likelihood) out.negative_log_likelihood.push_back(static_cast<double>(n) * log_uniform - e.sum_log);
+  } else {
+    out.probability.setTo(cv::Scalar::all(0));
+  }
+  out.mean = mean;
+  out.covariance = cov;
+  out.weights = w;
+  out.pixels = n;
+  out.object_mass = n > 0 ? e.s0 : 0.0;
+  out.found = !lost && out.object_mass >= params_.min_object_mass;
+  out.fill = e.inside_count > 0 ? e.inside_mass / e.inside_count : 0.0;
+
+  // The enclosing ellipse and the warp into the constant window (Fig. 5).
+  const Axes ax = axes_of(cov);
+  const double a = k * std::sqrt(ax.l1), b = k * std::sqrt(std::max(ax.l2, 0.0));
+  out.ellipse = cv::RotatedRect(cv::Point2f(static_cast<float>(mean.x()), static_cast<float>(mean.y())),
+                                cv::Size2f(static_cast<float>(2 * a), static_cast<float>(2 * b)),
+                                static_cast<float>(std::atan2(ax.e1.y(), ax.e1.x()) * 180.0 / kPi));
+  const cv::Size win = params_.window_size;
+  out.window.create(win, CV_8UC3);
+  out.window_probability.create(win, CV_32FC1);
+  const double scale = std::min(win.width / (2.0 * a), b > 0.0 ? win.height / (2.0 * b) : win.height / (2.0 * a));
+  const Eigen::Vector2d e1 = ax.e1 / scale, e2 = Eigen::Vector2d(-ax.e1.y(), ax.e1.x()) / scale;
+  for (int j = 0; j < win.height; ++j) {
+    std::uint8_t* wrow = out.window.ptr<std::uint8_t>(j);
+    float* prow = out.window_probability.ptr<float>(j);
+    const double wy = j - 0.5 * (win.height - 1);
+    for (int i = 0; i < win.width; ++i) {
+      const double wx = i - 0.5 * (win.width - 1);
+      const Eigen::Vector2d p = mean + wx * e1 + wy * e2;
+      float colour[3], prob;
+      sample(frame, out.probability, p.x(), p.y(), colour, prob);
+      prow[i] = prob;
+      for (int c = 0; c < 3; ++c) wrow[3 * i + c] = cv::saturate_cast<std::uint8_t>(colour[c] * prob);
+    }
+  }
+
+  // Tracking state for the next frame.
+  have_previous_ = out.found;
+  if (out.found) {
+    previous_mean_ = mean;
+    previous_covariance_ = cov;
+    previous_weights_ = w;
+  }
+}
+
+}  // namespace sensorimotor

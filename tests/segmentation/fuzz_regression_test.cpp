@@ -1,0 +1,55 @@
+// Regression tests of the fuzz findings (tests/fuzz/background_model.cpp, color_gmm.cpp,
+// snapshot_segmenter.cpp, segmentation_load.cpp; docs/fuzzing.md).
+#include <sensorimotor/segmentation.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace sm = sensorimotor;
+
+// fuzz_background_model: a disparity of 5e19 px was averaged into D̄_u, which save() wrote and
+// load() then rejected (D̄_u must be in (0, 1e6]). Disparities above max_disparity now count
+// as none, in add(), log_likelihood() and the segmenter's pass.
+TEST(FuzzRegression, HugeDisparityIsNoDisparityAndTheModelRoundTrips) {
+  sm::BackgroundModel model;
+  for (int k = 0; k < 3; ++k) {
+    cv::Mat frame(4, 5, CV_8UC3, cv::Scalar(10 + k, 20, 30));
+    cv::Mat disparity(4, 5, CV_32F, cv::Scalar(12.0f));
+    disparity.at<float>(1, 2) = 5e19f;
+    disparity.at<float>(2, 3) = static_cast<float>(sm::BackgroundModel::max_disparity);
+    model.add(frame, disparity);
+  }
+  model.freeze();
+  EXPECT_TRUE(std::isnan(model.disparity_mean().at<float>(1, 2)));
+  EXPECT_EQ(model.disparity_mean().at<float>(2, 3), static_cast<float>(sm::BackgroundModel::max_disparity));
+  EXPECT_EQ(model.disparity_mean().at<float>(0, 0), 12.0f);
+  // The disparity term is left out for a frame disparity above the bound.
+  const cv::Vec3d c(11, 20, 30);
+  EXPECT_EQ(model.log_likelihood(0, 0, c, 2e6), model.log_likelihood(0, 0, c, -1.0));
+  EXPECT_NE(model.log_likelihood(0, 0, c, 12.0), model.log_likelihood(0, 0, c, -1.0));
+  const std::string path = ::testing::TempDir() + "segmentation_fuzz_regression_background.yml";
+  model.save(path);
+  const sm::BackgroundModel again = sm::BackgroundModel::load(path);
+  std::remove(path.c_str());
+  EXPECT_TRUE(std::isnan(again.disparity_mean().at<float>(1, 2)));
+  EXPECT_EQ(again.disparity_mean().at<float>(0, 0), 12.0f);
+}
+
+// fuzz_color_gmm: max_samples below components cut the samples to fewer than components and
+// EM ran on a subset that cannot hold K distinct means. The subset keeps at least K samples.
+TEST(FuzzRegression, SubsetKeepsAtLeastOneSamplePerComponent) {
+  cv::Mat image(6, 6, CV_8UC3);
+  cv::randu(image, 0, 255);
+  sm::ColorGmm::Params p;
+  p.components = 4;
+  p.max_samples = 1;
+  const sm::ColorGmm gmm = sm::ColorGmm::fit(image, cv::Mat(), p);
+  EXPECT_EQ(gmm.size(), 4);
+  EXPECT_EQ(gmm.fit_report().samples, 4U);
+  double total = 0.0;
+  for (const auto& c : gmm.components()) total += c.weight;
+  EXPECT_NEAR(total, 1.0, 1e-9);
+}
