@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -117,7 +118,11 @@ void run_ours(benchmark::State& state, cv::Size size) {
     ++calls;
     ++k;
   }
-  state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(std::max(1LL, calls));
+  // A label, not a user counter: Google Benchmark's CSV reporter aborts when a counter is not in
+  // every run (ctest bench.formats).
+  char label[48];
+  std::snprintf(label, sizeof label, "em_iterations=%.2f", static_cast<double>(iterations) / static_cast<double>(std::max(1LL, calls)));
+  state.SetLabel(label);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 

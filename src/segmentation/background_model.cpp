@@ -212,7 +212,9 @@ double BackgroundModel::log_likelihood(int x, int y, const cv::Vec3d& bgr, doubl
   constexpr const char* fn = "BackgroundModel::log_likelihood";
   if (!frozen_) check::fail(fn, "model", "must be frozen", "an unfrozen model");
   check::point_inside(cv::Point2d(x, y), size_, fn, "(x, y)");
-  for (int c = 0; c < 3; ++c) check::finite(bgr[c], fn, "bgr");
+  for (int c = 0; c < 3; ++c) {
+    if (!(std::abs(bgr[c]) <= max_colour)) check::fail(fn, "bgr", "must be finite and within ±1e4 grey levels", check::to_text(bgr[c]));
+  }
   const Eigen::Matrix3d S = unpack(covariance_.ptr<float>(y) + 6 * x);
   const float* m = mean_.ptr<float>(y) + 3 * x;
   const Eigen::Vector3d d(bgr[0] - m[0], bgr[1] - m[1], bgr[2] - m[2]);

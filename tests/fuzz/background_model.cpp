@@ -168,8 +168,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   double ll = 0.0;
   const bool inside = x >= 0 && y >= 0 && x < model->size().width && y < model->size().height;
   const bool ok = fz::attempt([&] { ll = model->log_likelihood(x, y, bgr, d); }, {"BackgroundModel::log_likelihood"});
-  fz::require(ok == (inside && std::isfinite(bgr[0]) && std::isfinite(bgr[1]) && std::isfinite(bgr[2])),
-              "log_likelihood throws exactly outside the model or for a non-finite colour");
+  const auto grey = [](double v) { return std::abs(v) <= BackgroundModel::max_colour; };
+  fz::require(ok == (inside && grey(bgr[0]) && grey(bgr[1]) && grey(bgr[2])),
+              "log_likelihood throws exactly outside the model or for a colour not finite within ±1e4");
   if (ok) fz::require(!std::isnan(ll) && ll < 1e6, "log_likelihood is a number, not +Inf");
 
   const std::string path = scratch_path();

@@ -2,6 +2,8 @@
 // snapshot_segmenter.cpp, segmentation_load.cpp; docs/fuzzing.md).
 #include <sensorimotor/segmentation.hpp>
 
+#include <sensorimotor_test.hpp>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -52,4 +54,17 @@ TEST(FuzzRegression, SubsetKeepsAtLeastOneSamplePerComponent) {
   double total = 0.0;
   for (const auto& c : gmm.components()) total += c.weight;
   EXPECT_NEAR(total, 1.0, 1e-9);
+}
+
+// fuzz_background_model: a colour of -DBL_MAX (finite) made (I − Ī)ᵀ Σ⁻¹ (I − Ī) overflow and
+// log_likelihood() return NaN. Colours are grey levels: finite and within ±max_colour.
+TEST(FuzzRegression, LogLikelihoodRejectsColoursFarOutsideTheGreyLevels) {
+  sm::BackgroundModel model;
+  model.add(cv::Mat(3, 4, CV_8UC3, cv::Scalar(100, 150, 120)));
+  model.add(cv::Mat(3, 4, CV_8UC3, cv::Scalar(110, 140, 130)));
+  model.freeze();
+  EXPECT_TRUE(std::isfinite(model.log_likelihood(1, 1, cv::Vec3d(255, 0, -sm::BackgroundModel::max_colour))));
+  SM_EXPECT_INVALID((void)model.log_likelihood(1, 1, cv::Vec3d(255, 183.4, -1.7976931348623157e308)),
+                    "BackgroundModel::log_likelihood", "bgr", "within ±1e4");
+  SM_EXPECT_INVALID((void)model.log_likelihood(1, 1, cv::Vec3d(1.5e4, 0, 0)), "BackgroundModel::log_likelihood", "bgr", "within ±1e4");
 }

@@ -72,6 +72,9 @@ class BackgroundModel {
   static constexpr int format_version = 1;
   /// Largest valid disparity, px: larger values (and NaN, <= 0) count as no disparity.
   static constexpr double max_disparity = 1e6;
+  /// Largest |grey level| log_likelihood() takes (the quadratic form of a colour near DBL_MAX
+  /// overflows); the stored means are bounded the same way.
+  static constexpr double max_colour = 1e4;
 
   /// Default parameters.
   BackgroundModel();
@@ -115,7 +118,7 @@ class BackgroundModel {
   /// stored mean and covariance. `bgr` is an already smoothed colour; the disparity term is
   /// added only where both the model and `disparity` (NaN, <= 0 or > max_disparity: none) have one.
   /// \throws InvalidArgument when the model is not frozen, (x, y) lies outside it, or bgr is
-  ///         not finite.
+  ///         not finite and within ±max_colour grey levels.
   [[nodiscard]] double log_likelihood(int x, int y, const cv::Vec3d& bgr, double disparity = -1.0) const;
 
   /// Writes the frozen model through cv::FileStorage (YAML, JSON or XML by the extension,
