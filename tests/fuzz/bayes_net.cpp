@@ -15,8 +15,10 @@
 #include <sensorimotor/bayes/discretizer.hpp>
 #include <sensorimotor/bayes/naive_bayes_net.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -38,21 +40,34 @@ Eigen::RowVectorXd row(fz::Input& in, Eigen::Index k) {
 }
 
 // P(Object = 1 | O) by enumerating every B ∈ {0, 1}^F of the joint of eq. (6).
+// Enumeration of eq. (6) over every B, each term a sum of logs (log 0 = −inf) and each class a
+// log-sum-exp: products of denormal priors and CPT entries underflow in double (a prior of
+// 1.3e-321 times 1e-3 is 0) although the observation is possible.
 std::optional<double> brute_force(const sm::NaiveBayesNet& net, const Eigen::VectorXi& o) {
   const std::size_t F = net.features();
-  double joint[2] = {0.0, 0.0};
+  constexpr double minus_inf = -std::numeric_limits<double>::infinity();
+  std::vector<double> terms;
+  double log_joint[2] = {minus_inf, minus_inf};
   for (int object = 0; object < 2; ++object) {
+    terms.clear();
     for (std::uint32_t b = 0; b < (1u << F); ++b) {
-      double p = object == 1 ? net.prior() : 1.0 - net.prior();
+      double l = std::log(object == 1 ? net.prior() : 1.0 - net.prior());
       for (std::size_t i = 0; i < F; ++i) {
         const int bi = static_cast<int>((b >> i) & 1u);
-        p *= net.b_given_object(i)(object, bi) * net.o_given_b(i)(bi, o[static_cast<Eigen::Index>(i)]);
+        l += std::log(net.b_given_object(i)(object, bi)) + std::log(net.o_given_b(i)(bi, o[static_cast<Eigen::Index>(i)]));
       }
-      joint[object] += p;
+      if (l > minus_inf) terms.push_back(l);
     }
+    if (terms.empty()) continue;
+    const double top = *std::max_element(terms.begin(), terms.end());
+    double sum = 0.0;
+    for (const double l : terms) sum += std::exp(l - top);
+    log_joint[object] = top + std::log(sum);
   }
-  if (joint[0] + joint[1] == 0.0) return std::nullopt;
-  return joint[1] / (joint[0] + joint[1]);
+  if (log_joint[0] == minus_inf && log_joint[1] == minus_inf) return std::nullopt;
+  if (log_joint[1] == minus_inf) return 0.0;
+  if (log_joint[0] == minus_inf) return 1.0;
+  return 1.0 / (1.0 + std::exp(log_joint[0] - log_joint[1]));
 }
 
 void check_distribution(const Eigen::MatrixXd& cpt, const char* what) {

@@ -43,6 +43,8 @@ void map_elements(const Eigen::VectorXd& x, const Eigen::VectorXd& q_min, const 
   const auto wide = [&](Eigen::Index i) {
     return map(static_cast<long double>(x[i]), static_cast<long double>(q_min[i]), static_cast<long double>(q_max[i]));
   };
+  // Two passes: every element is checked before any is written, so a throw leaves `out` as it
+  // was and `out` may be `x` itself (normalize(q, lo, hi, q)); the map is cheap to repeat.
   for (Eigen::Index i = 0; i < x.size(); ++i) {
     double v = 0.0;
     if (in_double(i, v)) continue;
