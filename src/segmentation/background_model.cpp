@@ -148,7 +148,11 @@ void BackgroundModel::freeze() {
       } else {
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
         eigen.computeDirect(S);
-        S = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(floor).asDiagonal() * eigen.eigenvectors().transpose();
+        // Also at least kMinEigenvalueRatio of the largest: Σ_u is stored in float, whose rounding
+        // (6e-8 of |Σ_u|) can make a floored eigenvalue of 1e-3 under a variance of 16000
+        // negative, and load() then refuses the saved model.
+        const double lowest = std::max(floor, kMinEigenvalueRatio * eigen.eigenvalues().maxCoeff());
+        S = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(lowest).asDiagonal() * eigen.eigenvectors().transpose();
       }
       for (int c = 0; c < 3; ++c) mean[c] = static_cast<float>(mu[c]);
       cov[0] = static_cast<float>(S(0, 0));

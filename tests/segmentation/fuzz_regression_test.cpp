@@ -5,6 +5,7 @@
 #include <sensorimotor_test.hpp>
 
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <cstdio>
@@ -67,4 +68,41 @@ TEST(FuzzRegression, LogLikelihoodRejectsColoursFarOutsideTheGreyLevels) {
   SM_EXPECT_INVALID((void)model.log_likelihood(1, 1, cv::Vec3d(255, 183.4, -1.7976931348623157e308)),
                     "BackgroundModel::log_likelihood", "bgr", "within ±1e4");
   SM_EXPECT_INVALID((void)model.log_likelihood(1, 1, cv::Vec3d(1.5e4, 0, 0)), "BackgroundModel::log_likelihood", "bgr", "within ±1e4");
+}
+
+// fuzz_background_model: with variance_floor = 1e-3, a pixel whose grey colour varies by ~200
+// levels between frames had its two unseen directions floored to 1e-3 in double, which the
+// float Σ_u lost to rounding: save() wrote a model load() refused ("covariance must be
+// symmetric positive definite"). Full-mode eigenvalues are now at least kMinEigenvalueRatio
+// of the largest. (This test checks the invariant on near-grey pixels; it does not reproduce
+// the fuzzer's smoothed pixel, whose input replays clean with the fix.)
+TEST(FuzzRegression, SavedModelWithATinyFloorLoadsBack) {
+  sm::BackgroundModel::Params p;
+  p.variance_floor = 1e-3;
+  p.smoothing_sigma = 0.0;
+  sm::BackgroundModel model(p);
+  // black, then nearly grey colours (v, v − i, v − j): Σ_u ≈ δ δᵀ with δ near (1, 1, 1) · 90
+  // (as in the fuzzer's input: 9721.6, 9715.8, … — one eigenvalue of 29000, two floored).
+  cv::Mat black(16, 64, CV_8UC3, cv::Scalar::all(0)), grey(16, 64, CV_8UC3);
+  for (int y = 0; y < grey.rows; ++y) {
+    for (int x = 0; x < grey.cols; ++x) grey.at<cv::Vec3b>(y, x) = cv::Vec3b(150 + x, 150 + x - y % 4, 150 + x - y / 4);
+  }
+  model.add(black);
+  model.add(grey);
+  model.freeze();
+  int not_positive_definite = 0;
+  for (int y = 0; y < model.size().height; ++y) {
+    for (int x = 0; x < model.size().width; ++x) {
+      const float* c = model.covariance().ptr<float>(y) + 6 * x;
+      Eigen::Matrix3d S;
+      S << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(S, Eigen::EigenvaluesOnly);
+      not_positive_definite += eigen.eigenvalues().minCoeff() < 1e-4;
+    }
+  }
+  EXPECT_EQ(not_positive_definite, 0);
+  const std::string path = ::testing::TempDir() + "segmentation_fuzz_regression_tiny_floor.yml";
+  model.save(path);
+  EXPECT_NO_THROW((void)sm::BackgroundModel::load(path));
+  std::remove(path.c_str());
 }

@@ -33,7 +33,8 @@ enum class CovarianceMode {
 /// Params::smoothing_sigma (the paper: smoothing is essential), as floats. Ī_u and Σ_u are the
 /// sample mean and the maximum-likelihood covariance (divided by the frame count n, not n − 1)
 /// of the smoothed colours; Σ_u is then floored: its eigenvalues are raised to at least
-/// Params::variance_floor (diagonal mode: each variance). D̄_u is the mean of the valid
+/// Params::variance_floor and kMinEigenvalueRatio times the largest (diagonal mode: each
+/// variance to the floor). D̄_u is the mean of the valid
 /// disparities seen at u; a pixel where fewer than Params::min_disparity_fraction of the
 /// frames had one keeps no disparity model (NaN). Disparity images are CV_32F, px; a NaN, a
 /// value <= 0 or above max_disparity (1e6 px, an infinity included) means no disparity there.
@@ -44,6 +45,10 @@ enum class CovarianceMode {
 /// Copies are deep.
 class BackgroundModel {
  public:
+  /// Full mode: Σ_u's eigenvalues are raised to at least this fraction of its largest too, so
+  /// that Σ_u stays positive definite once stored in float.
+  static constexpr double kMinEigenvalueRatio = 1e-5;
+
   struct Params {
     /// σ of the smoothing applied to every frame, px, in [0, kMaxSmoothingSigma] (0: none).
     /// The paper asks for significant smoothing without a value; 1 px keeps object edges
