@@ -18,8 +18,10 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 
 namespace fz = sensorimotor::fuzz;
@@ -88,7 +90,7 @@ void fuzz_projection(fz::Input& in) {
     fz::require(message.find("finite image Jacobian") != std::string::npos,
                 "image_jacobian throws beyond project only when a derivative exceeds double's range", message);
   }
-  Eigen::Vector3d C;
+  Eigen::Vector3d C = Eigen::Vector3d::Zero();  // used below only where camera_centre returned it
   std::string centre_message;
   const bool ok_c = fz::attempt([&] { C = sv::camera_centre(A); }, {"camera_centre"}, &centre_message);
   if (!finite_all(A)) fz::require(!ok_c, "camera_centre throws on a non-finite A");
@@ -101,7 +103,10 @@ void fuzz_projection(fz::Input& in) {
     fz::require(fz::all_finite(C), "the optical centre is finite");
     const Eigen::Vector3d h = A.leftCols<3>() * C + A.col(3);
     const double scale = A.leftCols<3>().cwiseAbs().maxCoeff() * C.cwiseAbs().maxCoeff() + A.col(3).cwiseAbs().maxCoeff();
-    fz::require(h.cwiseAbs().maxCoeff() <= 1e-6 * (1e-300 + scale), "A [C; 1] = 0");
+    // (Plus C's underflow: a component below DBL_MIN keeps only an absolute accuracy of DBL_MIN,
+    // e.g. a = 1e-300 under |M| = 1e30 puts C at 1e-330, which rounds to 0.)
+    const double underflow = 3.0 * std::numeric_limits<double>::min() * A.leftCols<3>().cwiseAbs().maxCoeff();
+    fz::require(h.cwiseAbs().maxCoeff() <= 1e-6 * scale + underflow, "A [C; 1] = 0");
   }
   if (!ok) return;
   fz::require(fz::all_finite(uv), "a projected pixel is finite");
@@ -111,7 +116,7 @@ void fuzz_projection(fz::Input& in) {
   if (!ok_j) return;  // (a derivative beyond double's range, checked above)
   fz::require(fz::all_finite(J), "J_im is finite");
   // J_im (p − C) = 0: a move along the ray does not move the pixel (where the products fit double).
-  if (fz::all_finite(C) && fz::max_abs(p - C) < 1e150 && fz::max_abs(J) < 1e150) {
+  if (ok_c && fz::max_abs(p - C) < 1e150 && fz::max_abs(J) < 1e150) {
     const Eigen::Vector3d ray = p - C;
     const double scale = J.cwiseAbs().maxCoeff() * ray.cwiseAbs().maxCoeff();
     fz::require((J * ray).cwiseAbs().maxCoeff() <= 1e-6 * (1e-300 + scale), "J_im (p - C) = 0",
@@ -128,14 +133,17 @@ void fuzz_projection(fz::Input& in) {
       d[c] = step;
       const Eigen::Vector3d h1 = A.leftCols<3>() * (p + d) + A.col(3), h0 = A.leftCols<3>() * (p - d) + A.col(3);
       const Eigen::Vector2d fd = (h1.head<2>() / h1.z() - h0.head<2>() / h0.z()) / (2.0 * step);
-      const double tol = 1e-4 * (1.0 + J.cwiseAbs().maxCoeff());
+      // (Plus the rounding of the two pixels, a few ulps of |u, v| over the 2 step; a pixel of
+      // 3e9 at s = 3e-10 gave a difference quotient 0.08 off an exact J_im.)
+      const double pixel = std::max(fz::max_abs(h1.head<2>() / h1.z()), fz::max_abs(h0.head<2>() / h0.z()));
+      const double tol = 1e-4 * (1.0 + J.cwiseAbs().maxCoeff()) + 8.0 * std::numeric_limits<double>::epsilon() * pixel / step;
       fz::require(std::abs(fd.x() - J(0, c)) <= tol && std::abs(fd.y() - J(1, c)) <= tol,
                   "J_im = d(u, v)/d(x, y, z) (eq. 2, central differences)");
     }
   }
   // N_im from this J_im is along the ray, pointing away when det M > 0.
   Eigen::Vector3d N;
-  if (fz::attempt([&] { N = sv::camera_ray_null(J); }, {"camera_ray_null"}) && fz::all_finite(C)) {
+  if (fz::attempt([&] { N = sv::camera_ray_null(J); }, {"camera_ray_null"}) && ok_c) {
     const double det = A.leftCols<3>().determinant();
     const Eigen::Vector3d d = p - C;
     const Eigen::Vector3d ray = d.stableNormalized();
