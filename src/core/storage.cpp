@@ -489,13 +489,23 @@ void open_for_writing(cv::FileStorage& fs, const std::string& path, const char* 
   if (!fs.isOpened()) check::fail(function, "path", kinds, "'" + path + "'");
 }
 
+std::string node_kind(const cv::FileNode& node) {
+  if (node.empty()) return "none";
+  if (node.isInt()) return "an integer";
+  if (node.isReal()) return "a real";
+  if (node.isString()) return "a string";
+  if (node.isSeq()) return "a sequence";
+  if (node.isMap()) return "a map";
+  return "another node";
+}
+
 void check_header(const cv::FileStorage& fs, const char* format, int version, const char* function) {
   const cv::FileNode f = fs["format"];
-  if (f.empty() || !f.isString() || f.string() != format) {
-    check::fail(function, "format", std::string("must be '") + format + "'", f.isString() ? "'" + f.string() + "'" : std::string("none"));
+  if (!f.isString() || f.string() != format) {
+    check::fail(function, "format", std::string("must be '") + format + "'", f.isString() ? "'" + f.string() + "'" : node_kind(f));
   }
   const cv::FileNode v = fs["version"];
-  if (v.empty() || !v.isInt()) check::fail(function, "version", "must be an integer", "none");
+  if (!v.isInt()) check::fail(function, "version", "must be an integer", node_kind(v));
   if (static_cast<int>(v) != version) {
     check::fail(function, "version", "must be " + std::to_string(version), std::to_string(static_cast<int>(v)));
   }

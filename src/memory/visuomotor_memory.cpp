@@ -489,15 +489,7 @@ VisuomotorMemory VisuomotorMemory::load(const std::string& path) {
   cv::FileStorage fs;
   detail::storage::open_for_reading(fs, path, kLoad);
   try {
-    const cv::FileNode format = fs["format"];
-    if (format.empty() || !format.isString() || format.string() != kFormatName) {
-      check::fail(kLoad, "format", std::string("must be '") + kFormatName + "'",
-                  format.isString() ? "'" + format.string() + "'" : std::string("none"));
-    }
-    const int version = read_int(fs["version"], "version");
-    if (version != format_version) {
-      check::fail(kLoad, "version", "must be " + std::to_string(format_version), std::to_string(version));
-    }
+    detail::storage::check_header(fs, kFormatName, format_version, kLoad);
     Params params;
     const int capacity = read_int(fs["capacity"], "capacity");
     check::at_least(capacity, 1, kLoad, "capacity");

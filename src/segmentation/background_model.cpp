@@ -261,12 +261,12 @@ BackgroundModel BackgroundModel::load(const std::string& path) {
   cv::FileStorage fs;
   st::open(fs, path, cv::FileStorage::READ, kLoad);
   return st::guarded(kLoad, path, [&] {
-    st::expect_format(fs, kFormat, format_version, kLoad);
+    st::check_header(fs, kFormat, format_version, kLoad);
     Params p;
     p.smoothing_sigma = st::read_real(fs["smoothing_sigma"], kLoad, "smoothing_sigma");
     const cv::FileNode mode = fs["covariance_mode"];
     if (!mode.isString() || (mode.string() != "full" && mode.string() != "diagonal")) {
-      check::fail(kLoad, "covariance_mode", "must be 'full' or 'diagonal'", mode.isString() ? "'" + mode.string() + "'" : st::kind(mode));
+      check::fail(kLoad, "covariance_mode", "must be 'full' or 'diagonal'", mode.isString() ? "'" + mode.string() + "'" : st::node_kind(mode));
     }
     p.covariance = mode.string() == "full" ? CovarianceMode::full : CovarianceMode::diagonal;
     p.variance_floor = st::read_real(fs["variance_floor"], kLoad, "variance_floor");

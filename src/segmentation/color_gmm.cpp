@@ -335,9 +335,9 @@ ColorGmm ColorGmm::load(const std::string& path) {
   cv::FileStorage fs;
   st::open(fs, path, cv::FileStorage::READ, kLoad);
   return st::guarded(kLoad, path, [&] {
-    st::expect_format(fs, kFormat, format_version, kLoad);
+    st::check_header(fs, kFormat, format_version, kLoad);
     const cv::FileNode list = fs["components"];
-    if (!list.isSeq()) check::fail(kLoad, "components", "must be a sequence", st::kind(list));
+    if (!list.isSeq()) check::fail(kLoad, "components", "must be a sequence", st::node_kind(list));
     if (list.size() < 1 || list.size() > static_cast<std::size_t>(max_components)) {
       check::fail(kLoad, "components", "must hold 1 to " + std::to_string(max_components) + " components", std::to_string(list.size()));
     }
@@ -346,12 +346,12 @@ ColorGmm ColorGmm::load(const std::string& path) {
     for (cv::FileNodeIterator it = list.begin(); it != list.end(); ++it, ++i) {
       const cv::FileNode n = *it;
       const std::string name = "components[" + std::to_string(i) + "]";
-      if (!n.isMap()) check::fail(kLoad, name, "must be a map", st::kind(n));
+      if (!n.isMap()) check::fail(kLoad, name, "must be a map", st::node_kind(n));
       Component c;
       c.weight = st::read_real(n["weight"], kLoad, name + ".weight");
       const cv::FileNode mean = n["mean"], cov = n["covariance"];
-      if (!mean.isSeq() || mean.size() != 3) check::fail(kLoad, name + ".mean", "must be a sequence of 3 numbers", st::kind(mean));
-      if (!cov.isSeq() || cov.size() != 9) check::fail(kLoad, name + ".covariance", "must be a sequence of 9 numbers", st::kind(cov));
+      if (!mean.isSeq() || mean.size() != 3) check::fail(kLoad, name + ".mean", "must be a sequence of 3 numbers", st::node_kind(mean));
+      if (!cov.isSeq() || cov.size() != 9) check::fail(kLoad, name + ".covariance", "must be a sequence of 9 numbers", st::node_kind(cov));
       int k = 0;
       for (cv::FileNodeIterator m = mean.begin(); m != mean.end(); ++m, ++k) {
         c.mean[k] = st::read_real(*m, kLoad, name + ".mean[" + std::to_string(k) + "]");

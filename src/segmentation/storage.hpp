@@ -23,35 +23,13 @@ inline void open(cv::FileStorage& fs, const std::string& path, int mode, const c
   }
 }
 
-inline std::string kind(const cv::FileNode& node) {
-  if (node.empty()) return "none";
-  if (node.isInt()) return "an integer";
-  if (node.isReal()) return "a real";
-  if (node.isString()) return "a string";
-  if (node.isSeq()) return "a sequence";
-  if (node.isMap()) return "a map";
-  return "another node";
-}
-
-inline void expect_format(const cv::FileStorage& fs, const char* format, int version, const char* function) {
-  const cv::FileNode f = fs["format"];
-  if (!f.isString() || f.string() != format) {
-    check::fail(function, "format", std::string("must be '") + format + "'", f.isString() ? "'" + f.string() + "'" : kind(f));
-  }
-  const cv::FileNode v = fs["version"];
-  if (!v.isInt()) check::fail(function, "version", "must be an integer", kind(v));
-  if (static_cast<int>(v) != version) {
-    check::fail(function, "version", "must be " + std::to_string(version), std::to_string(static_cast<int>(v)));
-  }
-}
-
 inline int read_int(const cv::FileNode& node, const char* function, const std::string& name) {
-  if (!node.isInt()) check::fail(function, name, "must be an integer", kind(node));
+  if (!node.isInt()) check::fail(function, name, "must be an integer", node_kind(node));
   return static_cast<int>(node);
 }
 
 inline double read_real(const cv::FileNode& node, const char* function, const std::string& name) {
-  if (!(node.isReal() || node.isInt())) check::fail(function, name, "must be a number", kind(node));
+  if (!(node.isReal() || node.isInt())) check::fail(function, name, "must be a number", node_kind(node));
   return static_cast<double>(node);
 }
 
@@ -72,7 +50,7 @@ inline cv::Mat read_mat(const cv::FileNode& node, int type, int rows, int cols, 
                         const std::string& name) {
   const std::string expected = "must be a " + std::to_string(rows) + "x" + std::to_string(cols) + " " +
                                cv::typeToString(type) + " matrix";
-  if (!node.isMap()) check::fail(function, name, expected, kind(node));
+  if (!node.isMap()) check::fail(function, name, expected, node_kind(node));
   const cv::FileNode r = node["rows"], c = node["cols"], dt = node["dt"], data = node["data"];
   if (!r.isInt() || !c.isInt() || !dt.isString() || !data.isSeq()) {
     check::fail(function, name, expected, "a map without rows, cols, dt and data");
@@ -89,7 +67,7 @@ inline cv::Mat read_mat(const cv::FileNode& node, int type, int rows, int cols, 
   std::size_t i = 0;
   for (cv::FileNodeIterator it = data.begin(); it != data.end(); ++it, ++i) {
     const cv::FileNode v = *it;
-    if (!(v.isReal() || v.isInt())) check::fail(function, name + ".data[" + std::to_string(i) + "]", "must be a number", kind(v));
+    if (!(v.isReal() || v.isInt())) check::fail(function, name + ".data[" + std::to_string(i) + "]", "must be a number", node_kind(v));
   }
   cv::Mat m;
   node >> m;

@@ -208,4 +208,26 @@ TEST(Storage, OpenNamesTheFunctionAndThePath) {
   EXPECT_THROW(st::open_for_writing(fs, "/nonexistent-dir/x.yml", "Test::save"), sensorimotor::InvalidArgument);
 }
 
+// The header every loader checks first: the message quotes what the file holds instead.
+TEST(Storage, CheckHeaderQuotesTheFormatAndVersionFound) {
+  const auto message = [](const std::string& body) -> std::string {
+    cv::FileStorage fs("%YAML:1.0\n---\n" + body, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    try {
+      st::check_header(fs, "sensorimotor.Test", 2, "Test::load");
+    } catch (const sensorimotor::InvalidArgument& e) {
+      return e.what();
+    }
+    return "no throw";
+  };
+  EXPECT_EQ(message("format: sensorimotor.Test\nversion: 2\n"), "no throw");
+  EXPECT_NE(message("version: 2\n").find("Test::load: format must be 'sensorimotor.Test', got none"), std::string::npos);
+  EXPECT_NE(message("format: other\nversion: 2\n").find("got 'other'"), std::string::npos);
+  EXPECT_NE(message("format: 7\nversion: 2\n").find("got an integer"), std::string::npos);
+  EXPECT_NE(message("format: [1, 2]\nversion: 2\n").find("got a sequence"), std::string::npos);
+  EXPECT_NE(message("format: sensorimotor.Test\n").find("version must be an integer, got none"), std::string::npos);
+  EXPECT_NE(message("format: sensorimotor.Test\nversion: 2.5\n").find("version must be an integer, got a real"), std::string::npos);
+  EXPECT_NE(message("format: sensorimotor.Test\nversion: 3\n").find("version must be 2, got 3"), std::string::npos);
+  EXPECT_NE(message("format: sensorimotor.Test\nversion: { a: 1 }\n").find("got a map"), std::string::npos);
+}
+
 }  // namespace

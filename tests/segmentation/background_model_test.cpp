@@ -103,10 +103,7 @@ bool same_bits(const cv::Mat& a, const cv::Mat& b) {
 
 // Writes `text` to a file and expects load() to reject it naming `needle`.
 void expect_rejected(const std::string& name, const std::string& text, const char* needle) {
-  const std::string path = temp_path(name);
-  std::ofstream(path) << text;
-  SM_EXPECT_INVALID((void)BackgroundModel::load(path), "BackgroundModel::load", needle);
-  std::remove(path.c_str());
+  sm::test::expect_load_rejected(temp_path(name), text, [](const std::string& path) { return BackgroundModel::load(path); }, "BackgroundModel::load", needle);
 }
 
 }  // namespace

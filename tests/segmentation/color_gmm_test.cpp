@@ -67,10 +67,7 @@ cv::Mat samples(int n, std::uint64_t seed, std::vector<int>* labels = nullptr) {
 }
 
 void expect_rejected(const std::string& name, const std::string& text, const char* needle) {
-  const std::string path = temp_path(name);
-  std::ofstream(path) << text;
-  SM_EXPECT_INVALID((void)ColorGmm::load(path), "ColorGmm::load", needle);
-  std::remove(path.c_str());
+  sm::test::expect_load_rejected(temp_path(name), text, [](const std::string& path) { return ColorGmm::load(path); }, "ColorGmm::load", needle);
 }
 
 }  // namespace

@@ -8,13 +8,17 @@
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/object_world.hpp>
 #include <sensorimotor/testbed/texture.hpp>
+#include <sensorimotor_test.hpp>
 
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <fstream>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace sensorimotor::test {
@@ -254,5 +258,14 @@ struct TestbedScene {
     hand = ColorGmm::fit(all, all_masks, gp);
   }
 };
+
+// Writes `text` to the file `path`, expects `load(path)` to throw InvalidArgument naming
+// `function` and `needle`, and removes the file.
+template <class Load>
+void expect_load_rejected(const std::string& path, const std::string& text, Load load, const char* function, const char* needle) {
+  std::ofstream(path) << text;
+  SM_EXPECT_INVALID((void)load(path), function, needle);
+  std::remove(path.c_str());
+}
 
 }  // namespace sensorimotor::test

@@ -50,8 +50,13 @@ void open_for_reading(cv::FileStorage& fs, const std::string& path, const char* 
 /// when the file cannot be written.
 void open_for_writing(cv::FileStorage& fs, const std::string& path, const char* function);
 
+/// What a node holds, for the "got" part of a loader's message: "none", "an integer",
+/// "a real", "a string", "a sequence", "a map" or "another node".
+std::string node_kind(const cv::FileNode& node);
+
 /// Throws InvalidArgument naming `function` unless the file's root holds `format: <format>`
-/// (a string) and `version: <version>` (an integer), as every module's save() writes them.
+/// (a string) and `version: <version>` (an integer), as every module's save() writes them;
+/// the message quotes the format or version found, or the kind of node (node_kind).
 void check_header(const cv::FileStorage& fs, const char* format, int version, const char* function);
 
 }  // namespace sensorimotor::detail::storage
