@@ -50,6 +50,7 @@ sensorimotor_add_module(servo DEPENDS core)
 sensorimotor_add_module(segmentation SOURCES src/segmentation/background_model.cpp src/segmentation/color_gmm.cpp src/segmentation/snapshot_segmenter.cpp
                         src/segmentation/pixel_kernels.cpp src/segmentation/pixel_kernels_baseline.cpp src/segmentation/pixel_kernels_avx2.cpp
                         src/segmentation/pixel_kernels_avx512.cpp DEPENDS core)
+sensorimotor_add_module(observe SOURCES src/observe/object_observer.cpp DEPENDS core robot segmentation servo)
 sensorimotor_add_module(bayes SOURCES src/bayes/persistence.cpp DEPENDS core)
 sensorimotor_add_module(egomotion DEPENDS core)
 sensorimotor_add_module(vocabulary DEPENDS core)

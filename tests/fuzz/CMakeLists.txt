@@ -53,6 +53,7 @@ sensorimotor_add_fuzzer(segmentation_load_background SOURCE segmentation_load.cp
                         DEFINITIONS SENSORIMOTOR_FUZZ_LOADER=1)
 sensorimotor_add_fuzzer(segmentation_load_gmm SOURCE segmentation_load.cpp LIBS sensorimotor::segmentation
                         DEFINITIONS SENSORIMOTOR_FUZZ_LOADER=2)
+sensorimotor_add_fuzzer(object_observer SOURCE object_observer.cpp LIBS sensorimotor::observe)
 sensorimotor_add_fuzzer(egomotion_camera SOURCE egomotion_camera.cpp LIBS sensorimotor::egomotion)
 sensorimotor_add_fuzzer(egomotion_estimator SOURCE egomotion_estimator.cpp LIBS sensorimotor::egomotion)
 sensorimotor_add_fuzzer(flow_tracker SOURCE flow_tracker.cpp LIBS sensorimotor::egomotion)

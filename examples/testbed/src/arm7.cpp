@@ -137,10 +137,16 @@ Eigen::Isometry3d Arm7::pose(const Eigen::VectorXd& q) const {
 }
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> Arm7::jacobian(const Eigen::VectorXd& q) const {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 7);
+  jacobian_into(q, J);
+  return J;
+}
+
+void Arm7::jacobian_into(const Eigen::VectorXd& q, Eigen::Matrix<double, 6, Eigen::Dynamic>& J) const {
   check_q(q, "Arm7::jacobian");
   const std::array<Eigen::Isometry3d, 8> T = frames(q);
   const Eigen::Vector3d p = (T[7] * hand_T_ball_).translation();
-  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 7);
+  J.resize(6, 7);
   for (std::size_t i = 0; i < 7; ++i) {
     const Eigen::Vector3d z = T[i].linear().col(2);
     const Eigen::Vector3d o = T[i].translation();
@@ -148,7 +154,6 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> Arm7::jacobian(const Eigen::VectorXd& q
     J.block<3, 1>(0, c) = z.cross(p - o);
     J.block<3, 1>(3, c) = z;
   }
-  return J;
 }
 
 std::array<Eigen::Vector3d, 4> Arm7::skeleton(const Eigen::VectorXd& q) const {

@@ -28,6 +28,14 @@ class ArmKinematics {
   [[nodiscard]] virtual Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian(
       const Eigen::VectorXd& q) const = 0;
 
+  /// jacobian(q) written into caller-owned storage J (resized to 6 × dof(); no allocation when
+  /// it already has that size), so that a control loop reads it every cycle without
+  /// allocating. The default copies jacobian(q) (which allocates); override it where the
+  /// Jacobian can be built in place.
+  virtual void jacobian_into(const Eigen::VectorXd& q, Eigen::Matrix<double, 6, Eigen::Dynamic>& J) const {
+    J = jacobian(q);
+  }
+
   /// Tool point in the base frame, m: the translation of pose(q).
   [[nodiscard]] Eigen::Vector3d position(const Eigen::VectorXd& q) const {
     return pose(q).translation();

@@ -83,6 +83,9 @@ class Arm7 final : public robot::ArmKinematics {
   /// 6×7 [J_pos; J_rot] of the ball's centre. \throws InvalidArgument like pose().
   [[nodiscard]] Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian(const Eigen::VectorXd& q) const override;
 
+  /// jacobian(q) into J without allocating once J is 6×7. \throws InvalidArgument like pose().
+  void jacobian_into(const Eigen::VectorXd& q, Eigen::Matrix<double, 6, Eigen::Dynamic>& J) const override;
+
   /// base_T_hand: the frame after the last joint (wrist centre, hand orientation).
   [[nodiscard]] Eigen::Isometry3d hand_pose(const Eigen::VectorXd& q) const;
 
