@@ -31,6 +31,20 @@ if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_03_object_observation)
   set_tests_properties(example.03_object_observation_fig9 PROPERTIES LABELS example)
 endif()
 
+# The acceptance of 001 §III-IV (snapshot segmentation in the observe loop, the peers, Table I)
+# as two tests, from the result lines of 04: on its default seeds 1-5 (tuned there) and on the
+# unseen seeds 6-15. About 40 s a seed in release: out of the asan preset (label).
+if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_04_snapshot_segmentation)
+  foreach(run IN ITEMS "acceptance;1-5" "unseen_seeds;6-15")
+    list(GET run 0 what)
+    list(GET run 1 seeds)
+    add_test(NAME example.04_snapshot_segmentation_${what}
+             COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:example_04_snapshot_segmentation> -DSEEDS=${seeds}
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/snapshots_${what} -P "${CMAKE_CURRENT_SOURCE_DIR}/04_snapshot_segmentation/check.cmake")
+    set_tests_properties(example.04_snapshot_segmentation_${what} PROPERTIES LABELS "example;acceptance" TIMEOUT 1200)
+  endforeach()
+endif()
+
 # The acceptance of 000 Table III/IV (Exp. 1-3) as a test, from the result lines of 02.
 if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_02_body_definition)
   add_test(NAME example.02_body_definition_acceptance

@@ -71,5 +71,7 @@ add_test(NAME consumer.colcon
                  "-DGENERATOR=${CMAKE_GENERATOR}" "-DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}" "-DCXX=${CMAKE_CXX_COMPILER}"
                  "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                  "-DBUILD_TYPE=${CMAKE_BUILD_TYPE}" -P "${src}/colcon.cmake")
-# After consumer.install, which clears every consumer's folder first.
-set_tests_properties(consumer.colcon PROPERTIES FIXTURES_REQUIRED sensorimotor_installed LABELS consumer)
+# After consumer.install, which clears every consumer's folder first. Label colcon: the asan
+# test preset leaves it out (a third build of the whole library, 4 min under ASan, to run a
+# find_package consumer that the release preset already runs on the same sources).
+set_tests_properties(consumer.colcon PROPERTIES FIXTURES_REQUIRED sensorimotor_installed LABELS "consumer;colcon")

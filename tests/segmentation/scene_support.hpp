@@ -4,7 +4,6 @@
 // of the ratios ℓ_b, ℓ_h of SnapshotSegmenter.
 
 #include <sensorimotor/segmentation.hpp>
-#include <sensorimotor/servo/view_controller.hpp>
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/object_world.hpp>
 #include <sensorimotor/testbed/texture.hpp>
@@ -176,40 +175,6 @@ inline ReferenceRatios reference_ratios(const SnapshotSegmenter& seg, const cv::
   return out;
 }
 
-// The testbed arm posture that brings the held object to the image centre at `distance` m
-// from the camera (servo centring with the distance law, 6 s), then rotates it for
-// `rotate_s` s at (s_u, s_v) rad/s: a view the observe loop would reach.
-inline Eigen::VectorXd placed_posture(const testbed::ObjectWorld& world, double distance, double s_u = 0.0, double s_v = 0.0,
-                                      double rotate_s = 0.0) {
-  const testbed::Arm7& arm = world.kinematics();
-  Eigen::VectorXd q = arm.home();
-  const Eigen::VectorXd lo = arm.lower_limits(), hi = arm.upper_limits();
-  servo::ViewController::Params p;
-  p.depth_law = servo::DepthLaw::distance;
-  p.joint_limit_gain = 0.3;
-  p.solver.damping_band = 0.05;
-  p.solver.max_damping = 0.05;
-  servo::ViewController controller(p, lo, hi);
-  servo::ViewGoal goal;
-  goal.uv = world.pinhole().principal_point();
-  goal.depth = distance;
-  const double dt = 0.01;
-  for (double t = 0.0; t < 6.0 + rotate_s; t += dt) {
-    if (t >= 6.0) {
-      goal.s_u = s_u;
-      goal.s_v = s_v;
-    }
-    const Eigen::Matrix<double, 6, Eigen::Dynamic> J = arm.jacobian(q);
-    servo::ViewObservation o;
-    o.A = world.pinhole().calibration();
-    o.p = arm.position(q);
-    o.uv = *world.pinhole().project(o.p);
-    const servo::ViewCommand& c = controller.step(o, goal, J.topRows<3>(), J.bottomRows<3>(), q);
-    q = (q + dt * Eigen::VectorXd(c.dq)).cwiseMax(lo).cwiseMin(hi);
-  }
-  return q;
-}
-
 // A testbed scene ready to segment: the background learned from `frames` frames (with and
 // without disparity), the hand model fitted on the smoothed hand pixels of a training view.
 struct TestbedScene {
@@ -237,25 +202,7 @@ struct TestbedScene {
     colour.freeze();
     with_disparity.freeze();
     world.set_robot_visible(true);
-    // The hand model from three views of the hand (other postures, other noise draws): its
-    // shading changes with the posture, which one view does not cover.
-    std::vector<cv::Mat> images, masks;
-    const double rates[3][3] = {{0.3, 0.1, 2.0}, {-0.3, 0.2, 3.0}, {0.1, -0.3, 4.0}};
-    for (int k = 0; k < 3; ++k) {
-      testbed::ObjectView v;
-      world.render(placed_posture(world, 0.24, rates[k][0], rates[k][1], rates[k][2]), 1.0 + k, 999 + static_cast<std::uint64_t>(k), true, v);
-      cv::Mat smooth;
-      smooth_bgr(v.image, colour.params().smoothing_sigma, smooth);
-      images.push_back(smooth);
-      masks.push_back(v.hand_mask);
-    }
-    cv::Mat all, all_masks;
-    cv::vconcat(images, all);
-    cv::vconcat(masks, all_masks);
-    ColorGmm::Params gp;
-    gp.components = 5;
-    gp.variance_floor = 9.0;
-    hand = ColorGmm::fit(all, all_masks, gp);
+    hand = testbed::fit_hand_model(world, colour.params().smoothing_sigma);
   }
 };
 

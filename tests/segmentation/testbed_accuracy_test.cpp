@@ -27,7 +27,7 @@ TEST_P(TestbedAccuracy, ObjectIsSegmentedAndHandAndArmAreNot) {
     double s_u, s_v, seconds;
   };
   for (const View view : {View{0.0, 0.0, 0.0}, View{-0.35, 0.12, 2.5}}) {
-    const Eigen::VectorXd q = sm::test::placed_posture(scene.world, 0.22, view.s_u, view.s_v, view.seconds);
+    const Eigen::VectorXd q = sm::testbed::placed_posture(scene.world, 0.22, view.s_u, view.s_v, view.seconds);
     tb::ObjectView v;
     scene.world.render(q, 3.0 + view.seconds, 500 + static_cast<std::uint64_t>(view.seconds * 10), true, v);
     cv::Mat excluded;

@@ -1,4 +1,6 @@
 #include <sensorimotor/core/validate.hpp>
+#include <sensorimotor/segmentation/smoothing.hpp>
+#include <sensorimotor/servo/view_controller.hpp>
 #include <sensorimotor/testbed/object_world.hpp>
 #include <sensorimotor/testbed/texture.hpp>
 
@@ -613,6 +615,97 @@ void ObjectWorld::arm_exclusion(const Eigen::VectorXd& q, double margin_px, cv::
   };
   segment(s[1], s[2], 0.04);
   segment(s[0], s[1], 0.045);
+}
+
+void ObjectWorld::arm_exclusion(const Eigen::VectorXd& q, double margin_px, const cv::Mat& disparity, double in_front_m,
+                                cv::Mat& mask) const {
+  constexpr const char* fn = "ObjectWorld::arm_exclusion";
+  check::image_type_size(disparity, CV_32FC1, params_.size, fn, "disparity");
+  check::non_negative(in_front_m, fn, "in_front_m");
+  arm_exclusion(q, margin_px, mask);
+  const std::array<Eigen::Vector3d, 4> s = arm7_.skeleton(q);
+  struct Capsule {
+    Eigen::Vector3d a, u;
+    double r;
+  };
+  const Eigen::Isometry3d& T = camera_model_.cam_T_base;
+  const std::array<Capsule, 2> capsules{Capsule{T * s[1], T * s[2] - T * s[1], 0.04}, Capsule{T * s[0], T * s[1] - T * s[0], 0.045}};
+  const double f = camera_model_.K(0, 0), cx = camera_model_.K(0, 2), cy = camera_model_.K(1, 2);
+  for (int y = 0; y < mask.rows; ++y) {
+    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    const float* disp = disparity.ptr<float>(y);
+    for (int x = 0; x < mask.cols; ++x) {
+      if (m[x] == 0 || !(disp[x] > 0.0f) || !std::isfinite(disp[x])) continue;
+      const Eigen::Vector3d d = Eigen::Vector3d((x - cx) / f, (y - cy) / f, 1.0).normalized();
+      // Nearest front surface of the two capsules along the ray t d: the closest points of
+      // the ray and the capsule's axis a + s u (s in [0, 1]), then back by the chord.
+      double arm_z = std::numeric_limits<double>::infinity();
+      for (const Capsule& c : capsules) {
+        const double du = d.dot(c.u), uu = c.u.squaredNorm(), da = d.dot(c.a), ua = c.u.dot(c.a);
+        const double den = uu - du * du;
+        const double sc = std::clamp(den > 1e-12 ? (da * du - ua) / den : 0.0, 0.0, 1.0);
+        const double t = da + sc * du;
+        const double dist = (c.a + sc * c.u - t * d).norm();
+        double front = t, t_hit = 0.0;
+        Eigen::Vector3d n;
+        if (dist < c.r && hit_capsule(c.a, c.a + c.u, c.r, d, t_hit, n)) front = t_hit;
+        if (front > 0.0) arm_z = std::min(arm_z, front * d.z());
+      }
+      const double measured_z = f * kBaseline / static_cast<double>(disp[x]);
+      if (measured_z < arm_z - in_front_m) m[x] = 0;
+    }
+  }
+}
+
+Eigen::VectorXd placed_posture(const ObjectWorld& world, double distance, double s_u, double s_v, double rotate_s) {
+  const Arm7& arm = world.kinematics();
+  Eigen::VectorXd q = arm.home();
+  const Eigen::VectorXd lo = arm.lower_limits(), hi = arm.upper_limits();
+  servo::ViewController::Params p;
+  p.depth_law = servo::DepthLaw::distance;
+  p.joint_limit_gain = 0.3;
+  p.solver.damping_band = 0.05;
+  p.solver.max_damping = 0.05;
+  servo::ViewController controller(p, lo, hi);
+  servo::ViewGoal goal;
+  goal.uv = world.pinhole().principal_point();
+  goal.depth = distance;
+  const double dt = 0.01;
+  for (double t = 0.0; t < 6.0 + rotate_s; t += dt) {
+    if (t >= 6.0) {
+      goal.s_u = s_u;
+      goal.s_v = s_v;
+    }
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> J = arm.jacobian(q);
+    servo::ViewObservation o;
+    o.A = world.pinhole().calibration();
+    o.p = arm.position(q);
+    o.uv = *world.pinhole().project(o.p);
+    const servo::ViewCommand& c = controller.step(o, goal, J.topRows<3>(), J.bottomRows<3>(), q);
+    q = (q + dt * Eigen::VectorXd(c.dq)).cwiseMax(lo).cwiseMin(hi);
+  }
+  return q;
+}
+
+ColorGmm fit_hand_model(const ObjectWorld& world, double smoothing_sigma) {
+  std::vector<cv::Mat> images, masks;
+  const double rates[3][3] = {{0.3, 0.1, 2.0}, {-0.3, 0.2, 3.0}, {0.1, -0.3, 4.0}};
+  for (int k = 0; k < 3; ++k) {
+    ObjectView v;
+    world.render(placed_posture(world, 0.24, rates[k][0], rates[k][1], rates[k][2]), 1.0 + k, (std::uint64_t{1} << 40) + static_cast<std::uint64_t>(k),
+                 true, v);
+    cv::Mat smooth;
+    smooth_bgr(v.image, smoothing_sigma, smooth);
+    images.push_back(smooth);
+    masks.push_back(v.hand_mask);
+  }
+  cv::Mat all, all_masks;
+  cv::vconcat(images, all);
+  cv::vconcat(masks, all_masks);
+  ColorGmm::Params gp;
+  gp.components = 5;
+  gp.variance_floor = 9.0;
+  return ColorGmm::fit(all, all_masks, gp);
 }
 
 }  // namespace sensorimotor::testbed

@@ -8,6 +8,7 @@
 #include <sensorimotor/testbed/can_table.hpp>
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/moving_shapes.hpp>
+#include <sensorimotor/testbed/object_world.hpp>
 #include <sensorimotor/testbed/omni_arena.hpp>
 #include <sensorimotor/testbed/plot.hpp>
 #include <sensorimotor/testbed/recorded.hpp>

@@ -8,6 +8,7 @@
 #include <sensorimotor/robot/camera.hpp>
 #include <sensorimotor/robot/clock.hpp>
 #include <sensorimotor/robot/joint_group.hpp>
+#include <sensorimotor/segmentation/color_gmm.hpp>
 #include <sensorimotor/testbed/arm7.hpp>
 
 #include <Eigen/Core>
@@ -106,6 +107,15 @@ class ObjectWorld {
   /// The hand is not included (the segmenter models it).
   void arm_exclusion(const Eigen::VectorXd& q, double margin_px, cv::Mat& mask) const;
 
+  /// arm_exclusion() that also uses the frame's stereo: an excluded pixel whose measured
+  /// disparity (CV_32F of the image size, NaN or <= 0 = none) puts the surface more than
+  /// `in_front_m` m nearer than the arm's front surface along that pixel's ray is given back
+  /// (the held object or the hand in front of the arm). The arm's depth along a ray is that
+  /// of the forearm's or upper arm's capsule (or of its axis, in the margin).
+  /// \throws InvalidArgument when the disparity is not CV_32FC1 of the image size or
+  ///         in_front_m is negative or not finite.
+  void arm_exclusion(const Eigen::VectorXd& q, double margin_px, const cv::Mat& disparity, double in_front_m, cv::Mat& mask) const;
+
   /// Moves the joints forward to clock.now().
   void sync();
 
@@ -128,5 +138,18 @@ class ObjectWorld {
   bool robot_visible_ = true;
   ObjectView view_;
 };
+
+/// A posture that holds the object `distance` m in front of the camera at the image centre
+/// (ViewController with the distance law, 6 s of 10 ms steps from the home posture), then
+/// turns it for `rotate_s` s at (s_u, s_v) rad/s (servo method 3): a view the observe loop
+/// would reach. Deterministic; the world is not changed.
+[[nodiscard]] Eigen::VectorXd placed_posture(const ObjectWorld& world, double distance, double s_u = 0.0, double s_v = 0.0,
+                                             double rotate_s = 0.0);
+
+/// The hand's colour mixture (eq. 14; 5 components, variance floor 9 grey levels²) fitted on
+/// the hand pixels of three views at other postures and noise draws than any loop frame,
+/// each smoothed with `smoothing_sigma` px as the segmenter smooths its frames: the hand's
+/// shading changes with the posture, which one view does not cover.
+[[nodiscard]] ColorGmm fit_hand_model(const ObjectWorld& world, double smoothing_sigma);
 
 }  // namespace sensorimotor::testbed

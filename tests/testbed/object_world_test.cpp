@@ -1,0 +1,63 @@
+// ObjectWorld's proprioceptive arm mask with stereo: the pixels it gives back are the held
+// object's and the hand's in front of the arm (ground-truth masks), never the arm's own.
+#include <sensorimotor/testbed.hpp>
+
+#include <sensorimotor_test.hpp>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include <cstdio>
+
+namespace tb = sensorimotor::testbed;
+
+TEST(ObjectWorld, StereoArmMaskGivesBackWhatIsInFrontOfTheArm) {
+  long object_under = 0, object_back = 0, hand_under = 0, hand_back = 0;
+  for (int o = 0; o < tb::kHeldObjectCount; ++o) {
+    tb::DeterministicClock clock;
+    tb::ObjectWorld::Params p;
+    p.object = static_cast<tb::HeldObject>(o);
+    tb::ObjectWorld world(clock, p);
+    // Placed, then turned two ways; the second puts every object over the forearm.
+    const double views[2][3] = {{-0.35, 0.12, 2.5}, {0.35, -0.2, 5.0}};
+    for (const auto& view : views) {
+      const Eigen::VectorXd q = tb::placed_posture(world, 0.24, view[0], view[1], view[2]);
+      tb::ObjectView v;
+      world.render(q, 1.0, 7, true, v);
+      cv::Mat capsules, stereo;
+      world.arm_exclusion(q, 4.0, capsules);
+      world.arm_exclusion(q, 4.0, v.disparity, 0.02, stereo);
+      const cv::Mat valid = v.disparity > 0.0f;  // NaN compares false
+      // Every visible arm pixel with a disparity stays excluded; nothing outside the capsules is added.
+      EXPECT_EQ(cv::countNonZero(v.arm_mask & capsules & valid & ~stereo), 0) << tb::object_name(p.object) << " " << view[2];
+      EXPECT_EQ(cv::countNonZero(stereo & ~capsules), 0);
+      object_under += cv::countNonZero(v.object_mask & capsules & valid);
+      object_back += cv::countNonZero(v.object_mask & capsules & valid & ~stereo);
+      hand_under += cv::countNonZero(v.hand_mask & capsules & valid);
+      hand_back += cv::countNonZero(v.hand_mask & capsules & valid & ~stereo);
+    }
+  }
+  std::printf("under the capsule mask: object %ld px (%ld given back by stereo), hand %ld px (%ld given back)\n", object_under,
+              object_back, hand_under, hand_back);
+  // The views put the object and the hand over the arm's image.
+  ASSERT_GT(object_under, 300);
+  ASSERT_GT(hand_under, 300);
+  // The held objects are well in front of the forearm: all but their pixels in the
+  // disparity's noise at a touching edge come back. The palm reaches the wrist, whose pixels
+  // within 2 cm of the sleeve's surface rightly stay excluded.
+  EXPECT_GE(object_back, 0.98 * object_under);
+  EXPECT_GE(hand_back, 0.6 * hand_under);
+}
+
+TEST(ObjectWorld, StereoArmMaskRejectsBadInput) {
+  tb::DeterministicClock clock;
+  tb::ObjectWorld world(clock, tb::ObjectWorld::Params{});
+  const Eigen::VectorXd q = world.kinematics().home();
+  cv::Mat mask;
+  SM_EXPECT_INVALID(world.arm_exclusion(q, 4.0, cv::Mat(120, 160, CV_32FC1, cv::Scalar(10)), 0.02, mask), "ObjectWorld::arm_exclusion",
+                    "disparity");
+  SM_EXPECT_INVALID(world.arm_exclusion(q, 4.0, cv::Mat(240, 320, CV_8UC1, cv::Scalar(10)), 0.02, mask), "ObjectWorld::arm_exclusion",
+                    "disparity");
+  SM_EXPECT_INVALID(world.arm_exclusion(q, 4.0, cv::Mat(240, 320, CV_32FC1, cv::Scalar(10)), -0.01, mask), "ObjectWorld::arm_exclusion",
+                    "in_front_m");
+}
