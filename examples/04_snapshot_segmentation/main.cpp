@@ -128,6 +128,25 @@ struct Totals {
   long peer_count = 0;
   long train_views = 0, test_views = 0, correct = 0;
   int objects = 0;
+
+  Totals& operator+=(const Totals& o) {
+    iou_min = std::min(iou_min, o.iou_min);
+    iou_sum += o.iou_sum;
+    iou_count += o.iou_count;
+    segment_ms += o.segment_ms;
+    segment_count += o.segment_count;
+    snapshots += o.snapshots;
+    peer_ours += o.peer_ours;
+    peer_mog2 += o.peer_mog2;
+    peer_grabcut += o.peer_grabcut;
+    grabcut_ms += o.grabcut_ms;
+    peer_count += o.peer_count;
+    train_views += o.train_views;
+    test_views += o.test_views;
+    correct += o.correct;
+    objects = o.objects;
+    return *this;
+  }
 };
 
 // Accuracy peers on one frame: MOG2 trained on the same background frames (then frozen) and
@@ -328,21 +347,7 @@ int main(int argc, char** argv) {
                 totals.iou_min, totals.iou_sum / std::max(1L, totals.iou_count), totals.snapshots, totals.train_views,
                 totals.test_views, static_cast<double>(totals.correct) / std::max(1L, totals.test_views));
     std::fflush(stdout);
-    all.iou_min = std::min(all.iou_min, totals.iou_min);
-    all.iou_sum += totals.iou_sum;
-    all.iou_count += totals.iou_count;
-    all.segment_ms += totals.segment_ms;
-    all.segment_count += totals.segment_count;
-    all.snapshots += totals.snapshots;
-    all.peer_ours += totals.peer_ours;
-    all.peer_mog2 += totals.peer_mog2;
-    all.peer_grabcut += totals.peer_grabcut;
-    all.grabcut_ms += totals.grabcut_ms;
-    all.peer_count += totals.peer_count;
-    all.train_views += totals.train_views;
-    all.test_views += totals.test_views;
-    all.correct += totals.correct;
-    all.objects = totals.objects;
+    all += totals;
     if (seed == first_seed) {
       if (!pictures.probability.empty()) {
         cv::imwrite(out_dir + "/segmentation_probability.png", pictures.probability);
