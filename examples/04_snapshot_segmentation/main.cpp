@@ -11,8 +11,8 @@
 // image height, rotates it in depth and takes a snapshot every 10° of view change when the
 // segmentation's fill is at least 0.85 (training views). The arm then returns to its home
 // posture, the background is learned again (the lighting has drifted), and a second run
-// with the object at 30 % of the image height (farther away), other rotation rates (another
-// path over the view sphere) and later frames (other noise draws) keeps a snapshot every 7°
+// with the object at the same 40 %, other rotation rates (another path over the view sphere),
+// other snapshot angles and later frames (other noise draws) keeps a snapshot every 7°
 // (test views). Every snapshot's object label (P(Θ_o) > 0.5) is compared with the
 // ground-truth mask. The classifier is the nearest neighbour of a test snapshot among all
 // objects' training snapshots (example() below: a probability-weighted thumbnail compared
@@ -274,12 +274,11 @@ void run_object(long seed, int object_index, std::vector<Example>& train, std::v
     pictures.rows.push_back(row);
   }
 
-  // Test views: back to the home posture, then farther away, at other rates (another path over
-  // the view sphere), snapshots at other angles, later frames (other noise draws).
+  // Test views: back to the home posture, then at other rates (another path over the view
+  // sphere), snapshots at other angles, later frames (other noise draws).
   world.arm().command_positions(world.kinematics().home());
   sm::SnapshotSegmenter retest(learn_background(), hand);
-  sm::ObjectObserver::Params tp = op;
-  tp.goal_size = 0.4;
+  sm::ObjectObserver::Params tp = op;  // the same goal size (0.4)
   tp.fast_rate = 0.15;
   tp.slow_rate = 0.04;
   tp.snapshot_angle_deg = 7.0;

@@ -19,6 +19,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kBaseline = 0.09;  // stereo baseline, m (ARMAR-III's eyes)
+// The sleeved arm's capsules (rendered, and drawn by arm_exclusion), m.
+constexpr double kForearmRadius = 0.04;   // elbow–wrist
+constexpr double kUpperArmRadius = 0.045;  // shoulder–elbow
 
 enum Owner : std::uint8_t { kNone = 0, kObject = 1, kHand = 2, kArm = 3 };
 
@@ -496,8 +499,8 @@ void ObjectWorld::render(const Eigen::VectorXd& q, double t, std::uint64_t frame
     capsule(O, {-0.07, 0.036, 0.05}, {-0.048, 0.05, 0.012}, 0.011, kHand, kSkin);
     // The sleeved arm, in the base frame (texture fixed to the base: an unmodelled outlier).
     const Eigen::Isometry3d B = cam_T_base;
-    capsule(B, skeleton[1], skeleton[2], 0.04, kArm, kSleeve);
-    capsule(B, skeleton[0], skeleton[1], 0.045, kArm, kSleeve);
+    capsule(B, skeleton[1], skeleton[2], kForearmRadius, kArm, kSleeve);
+    capsule(B, skeleton[0], skeleton[1], kUpperArmRadius, kArm, kSleeve);
 
     // Screen bounding boxes from bounding spheres.
     cv::Rect roi;
@@ -613,8 +616,8 @@ void ObjectWorld::arm_exclusion(const Eigen::VectorXd& q, double margin_px, cv::
     const cv::Point pb(static_cast<int>(std::lround(std::clamp((*ub).x(), -1e5, 1e5))), static_cast<int>(std::lround(std::clamp((*ub).y(), -1e5, 1e5))));
     cv::line(mask, pa, pb, cv::Scalar(255), thickness, cv::LINE_8);
   };
-  segment(s[1], s[2], 0.04);
-  segment(s[0], s[1], 0.045);
+  segment(s[1], s[2], kForearmRadius);
+  segment(s[0], s[1], kUpperArmRadius);
 }
 
 void ObjectWorld::arm_exclusion(const Eigen::VectorXd& q, double margin_px, const cv::Mat& disparity, double in_front_m,
@@ -629,7 +632,8 @@ void ObjectWorld::arm_exclusion(const Eigen::VectorXd& q, double margin_px, cons
     double r;
   };
   const Eigen::Isometry3d& T = camera_model_.cam_T_base;
-  const std::array<Capsule, 2> capsules{Capsule{T * s[1], T * s[2] - T * s[1], 0.04}, Capsule{T * s[0], T * s[1] - T * s[0], 0.045}};
+  const std::array<Capsule, 2> capsules{Capsule{T * s[1], T * s[2] - T * s[1], kForearmRadius},
+                                        Capsule{T * s[0], T * s[1] - T * s[0], kUpperArmRadius}};
   const double f = camera_model_.K(0, 0), cx = camera_model_.K(0, 2), cy = camera_model_.K(1, 2);
   for (int y = 0; y < mask.rows; ++y) {
     std::uint8_t* m = mask.ptr<std::uint8_t>(y);
@@ -637,8 +641,9 @@ void ObjectWorld::arm_exclusion(const Eigen::VectorXd& q, double margin_px, cons
     for (int x = 0; x < mask.cols; ++x) {
       if (m[x] == 0 || !(disp[x] > 0.0f) || !std::isfinite(disp[x])) continue;
       const Eigen::Vector3d d = Eigen::Vector3d((x - cx) / f, (y - cy) / f, 1.0).normalized();
-      // Nearest front surface of the two capsules along the ray t d: the closest points of
-      // the ray and the capsule's axis a + s u (s in [0, 1]), then back by the chord.
+      // The arm's nearest depth along the ray t d: where the ray passes within a capsule's
+      // radius of its axis a + s u (s in [0, 1]), the capsule's front surface (hit_capsule,
+      // as rendered); in the margin, the ray's point closest to the axis.
       double arm_z = std::numeric_limits<double>::infinity();
       for (const Capsule& c : capsules) {
         const double du = d.dot(c.u), uu = c.u.squaredNorm(), da = d.dot(c.a), ua = c.u.dot(c.a);
