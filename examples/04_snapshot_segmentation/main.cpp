@@ -29,6 +29,7 @@
 #include <sensorimotor/segmentation.hpp>
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/object_world.hpp>
+#include <sensorimotor/testbed/seeds.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -41,6 +42,7 @@
 #include <exception>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -311,25 +313,16 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--seeds" && i + 1 < argc) {
-      const std::string range = argv[++i];
-      const auto dash = range.find('-');
-      try {
-        first_seed = std::stol(range.substr(0, dash));
-        last_seed = dash == std::string::npos ? first_seed : std::stol(range.substr(dash + 1));
-      } catch (const std::exception&) {
-        std::fprintf(stderr, "04_snapshot_segmentation: --seeds wants A-B or A, got '%s'\n", range.c_str());
-        return 2;
-      }
+      const std::optional<tb::SeedRange> range = tb::seeds_option("04_snapshot_segmentation", argv[++i]);
+      if (!range) return 2;
+      first_seed = range->first;
+      last_seed = range->last;
     } else if (arg == "--out" && i + 1 < argc) {
       out_dir = argv[++i];
     } else {
       std::fprintf(stderr, "usage: 04_snapshot_segmentation [--seeds A-B] [--out DIR]\n");
       return 2;
     }
-  }
-  if (first_seed < 0 || last_seed < first_seed) {
-    std::fprintf(stderr, "04_snapshot_segmentation: bad --seeds\n");
-    return 2;
   }
   std::filesystem::create_directories(out_dir);
 

@@ -30,6 +30,7 @@
 #include <sensorimotor/testbed/can_table.hpp>
 #include <sensorimotor/testbed/clock.hpp>
 #include <sensorimotor/testbed/plot.hpp>
+#include <sensorimotor/testbed/seeds.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -38,6 +39,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -207,10 +209,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--seeds" && i + 1 < argc) {
-      const std::string range = argv[++i];
-      const auto dash = range.find('-');
-      first_seed = std::stol(range.substr(0, dash));
-      last_seed = dash == std::string::npos ? first_seed : std::stol(range.substr(dash + 1));
+      const std::optional<tb::SeedRange> range = tb::seeds_option("05_humanoid_approach", argv[++i]);
+      if (!range) return 2;
+      first_seed = range->first;
+      last_seed = range->last;
     } else if (arg == "--verbose") {
       verbose = true;
     } else if (arg == "--out" && i + 1 < argc) {
@@ -220,10 +222,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (first_seed < 0 || last_seed < first_seed) {
-    std::fprintf(stderr, "05_humanoid_approach: bad --seeds\n");
-    return 2;
-  }
+  std::filesystem::create_directories(out_dir);
 
   // Training on seeds of their own (never a trial's): the oracle answers at every step.
   const sm::Discretizer placeholder({{0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}});

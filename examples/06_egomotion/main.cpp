@@ -17,6 +17,7 @@
 #include <sensorimotor/egomotion.hpp>
 #include <sensorimotor/testbed/omni_arena.hpp>
 #include <sensorimotor/testbed/plot.hpp>
+#include <sensorimotor/testbed/seeds.hpp>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -26,6 +27,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -170,10 +173,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--seeds" && i + 1 < argc) {
-      const std::string range = argv[++i];
-      const auto dash = range.find('-');
-      first_seed = std::stol(range.substr(0, dash));
-      last_seed = dash == std::string::npos ? first_seed : std::stol(range.substr(dash + 1));
+      const std::optional<tb::SeedRange> range = tb::seeds_option("06_egomotion", argv[++i]);
+      if (!range) return 2;
+      first_seed = range->first;
+      last_seed = range->last;
     } else if (arg == "--movements" && i + 1 < argc) {
       count = static_cast<std::size_t>(std::stoul(argv[++i]));
     } else if (arg == "--grid" && i + 1 < argc) {
@@ -189,10 +192,11 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (first_seed < 0 || last_seed < first_seed || count < 3) {
-    std::fprintf(stderr, "06_egomotion: bad --seeds or --movements\n");
+  if (count < 3) {
+    std::fprintf(stderr, "06_egomotion: --movements must be at least 3\n");
     return 2;
   }
+  std::filesystem::create_directories(out_dir);
 
   std::vector<Outcome> all;
   std::vector<cv::Mat> fig7(3);

@@ -147,7 +147,7 @@ class NaiveBayesNet {
     constexpr const char* fn = "NaiveBayesNet::posterior";
     check::vector_size(observation, static_cast<Eigen::Index>(features()), fn, "observation");
     for (std::size_t i = 0; i < features(); ++i) check_level(observation[static_cast<Eigen::Index>(i)], i, fn, "observation");
-    return posterior_unchecked([&](std::size_t i) { return observation[static_cast<Eigen::Index>(i)]; });
+    return logistic(log_odds([&](std::size_t i) { return observation[static_cast<Eigen::Index>(i)]; }));
   }
 
   /// Eq. (7) over the candidates, one per row of `candidates` (n × features()): the index of the
@@ -290,6 +290,9 @@ class NaiveBayesNet {
     b_given_object_.push_back(Eigen::Matrix2d::Constant(0.5));
     o_given_b_.push_back(Eigen::MatrixXd::Constant(2, k, 1.0 / k));
     log_likelihood_.emplace_back(2, k);
+    offset_.push_back(table_.size());
+    level_count_.push_back(k);
+    table_.resize(table_.size() + 2 * static_cast<std::size_t>(k));
     tabulate(features() - 1);
   }
 
@@ -300,23 +303,31 @@ class NaiveBayesNet {
     for (int o = 0; o < 2; ++o) {
       for (Eigen::Index k = 0; k < po.cols(); ++k) {
         log_likelihood_[i](o, k) = std::log(pb(o, 0) * po(0, k) + pb(o, 1) * po(1, k));
+        table_[offset_[i] + 2 * static_cast<std::size_t>(k) + static_cast<std::size_t>(o)] = log_likelihood_[i](o, k);
       }
     }
   }
 
-  // log-space posterior: a_o = log P(o) + Σ_i log L_i(o, O_i); P(1 | O) = 1 / (1 + exp(a_0 − a_1)).
+  // The log-odds d = a_1 − a_0 with a_o = log P(o) + Σ_i log L_i(o, O_i); NaN when both a_o are
+  // −inf (the observation is ruled out under both classes).
   template <typename Level>
-  [[nodiscard]] std::optional<double> posterior_unchecked(Level&& level) const {
+  [[nodiscard]] double log_odds(Level&& level) const {
     double a0 = log_prior_[0], a1 = log_prior_[1];
     for (std::size_t i = 0; i < features(); ++i) {
-      const int k = level(i);
-      a0 += log_likelihood_[i](0, k);
-      a1 += log_likelihood_[i](1, k);
+      const double* l = table_.data() + offset_[i] + 2 * static_cast<std::size_t>(level(i));
+      a0 += l[0];
+      a1 += l[1];
     }
     constexpr double ninf = -std::numeric_limits<double>::infinity();
-    if (a0 == ninf && a1 == ninf) return std::nullopt;
-    if (a1 >= a0) return 1.0 / (1.0 + std::exp(a0 - a1));
-    const double r = std::exp(a1 - a0);
+    if (a0 == ninf && a1 == ninf) return std::numeric_limits<double>::quiet_NaN();
+    return a1 - a0;
+  }
+
+  // P(1 | O) = 1 / (1 + exp(−d)), written so that exp never overflows; empty for NaN.
+  [[nodiscard]] static std::optional<double> logistic(double d) {
+    if (std::isnan(d)) return std::nullopt;
+    if (d >= 0.0) return 1.0 / (1.0 + std::exp(-d));
+    const double r = std::exp(d);
     return r / (1.0 + r);
   }
 
@@ -325,13 +336,17 @@ class NaiveBayesNet {
     if (candidates.cols() != static_cast<Eigen::Index>(features())) {
       check::fail(fn, "candidates", "must have " + std::to_string(features()) + " columns", std::to_string(candidates.cols()) + " columns");
     }
-    for (Eigen::Index r = 0; r < candidates.rows(); ++r) {
-      for (std::size_t i = 0; i < features(); ++i) check_level(candidates(r, static_cast<Eigen::Index>(i)), i, fn, "candidates");
+    for (std::size_t i = 0; i < features(); ++i) {
+      const unsigned k_max = static_cast<unsigned>(level_count_[i]);
+      for (Eigen::Index r = 0; r < candidates.rows(); ++r) {
+        const int k = candidates(r, static_cast<Eigen::Index>(i));
+        if (static_cast<unsigned>(k) >= k_max) check_level(k, i, fn, "candidates");
+      }
     }
     std::optional<Selection> best;
     double second = -1.0;
     for (Eigen::Index r = 0; r < candidates.rows(); ++r) {
-      const std::optional<double> p = posterior_unchecked([&](std::size_t i) { return candidates(r, static_cast<Eigen::Index>(i)); });
+      const std::optional<double> p = logistic(log_odds([&](std::size_t i) { return candidates(r, static_cast<Eigen::Index>(i)); }));
       if (out != nullptr) (*out)[r] = p ? *p : -1.0;
       if (!p) continue;
       if (!best || *p > best->p_o) {
@@ -350,6 +365,9 @@ class NaiveBayesNet {
   std::vector<Eigen::Matrix2d> b_given_object_;
   std::vector<Eigen::MatrixXd> o_given_b_;
   std::vector<Eigen::MatrixXd> log_likelihood_;  // row o, column k: log L_i(o, k)
+  std::vector<double> table_;           // log L_i(o, k) at table_[offset_[i] + 2k + o], for posterior() and select()
+  std::vector<std::size_t> offset_;     // feature i's first entry in table_
+  std::vector<int> level_count_;        // K_i
 };
 
 }  // namespace sensorimotor

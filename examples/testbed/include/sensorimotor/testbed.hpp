@@ -12,4 +12,5 @@
 #include <sensorimotor/testbed/omni_arena.hpp>
 #include <sensorimotor/testbed/plot.hpp>
 #include <sensorimotor/testbed/recorded.hpp>
+#include <sensorimotor/testbed/seeds.hpp>
 #include <sensorimotor/testbed/texture.hpp>
