@@ -189,6 +189,7 @@ void ApproachLoop::step(StepReport& out) {
     const std::optional<std::size_t> answer = help_ ? help_(request) : std::nullopt;
     EgoLocation z;
     if (!answer || *answer >= n || !localise(*answer, z)) {
+      if (answer && *answer < n) recover_view(*answer, neck, std::max(params_.desired.rho, 0.3), out);  // no distance yet: ρ* as a guess
       out.status = StepStatus::unidentified;
       out.time = clock_->now();
       return;
@@ -204,7 +205,10 @@ void ApproachLoop::step(StepReport& out) {
     return;
   }
 
-  if (n == 0) {
+  if (n == 0) {  // look where the object should be now (a slip or the walk took it out of view)
+    const double now = clock_->now();
+    const EgoLocation expected = anticipate(last_, commanded_motion(last_stamp_, now));
+    if (expected.rho > 1e-3) command_neck(neck + look_at_.correction(params_.camera, expected, neck), now, out);
     out.status = StepStatus::no_candidates;
     out.time = clock_->now();
     return;
@@ -270,6 +274,7 @@ void ApproachLoop::step(StepReport& out) {
   out.chosen = chosen;
   EgoLocation z;
   if (!localise(chosen, z)) {
+    recover_view(chosen, neck, last_.rho, out);
     out.status = StepStatus::not_localised;
     out.time = clock_->now();
     return;
@@ -313,12 +318,36 @@ void ApproachLoop::act(std::size_t, StepReport& out) {
   const EgoLocation future = anticipate(carried, commanded_motion(now, now + horizon));
   Eigen::Vector2d target = neck;
   if (future.rho > 1e-3) target += look_at_.correction(params_.camera, future, neck);
+  command_neck(target, now, out);
+  out.status = StepStatus::walking;
+  out.time = clock_->now();
+}
+
+// For a blob that could not be localised: when it runs off the bottom of the frame with the neck
+// already at its lowest gaze the robot is too close to see the face whole and steps back by one
+// step's length (v_x Δ); otherwise the neck turns to centre the blob (its centroid's ray met on
+// the ego-cylinder of radius rho), so that a face cut by the border is seen whole next.
+void ApproachLoop::recover_view(std::size_t blob, const Eigen::Vector2d& neck, double rho, StepReport& out) {
+  const cv::Rect box = detector_.bounding_box(blob);
+  if (box.y + box.height >= frame_.image.rows && neck[0] >= neck_hi_[0] - 1e-3) {
+    robot::PlanarDisplacement back;
+    back.dx = -params_.walk_speed.vx * params_.expected_delay;
+    base_->command_displacement(back);
+    record_command(clock_->now(), back);
+    out.command = back;
+    return;
+  }
+  const std::optional<Eigen::Vector3d> ego = ego_cylinder_point(params_.camera, detector_.blob(blob).centroid, neck, rho);
+  if (!ego) return;
+  const EgoLocation at{(*ego)[0], (*ego)[1], (*ego)[2], 0.0};
+  command_neck(neck + look_at_.correction(params_.camera, at, neck), clock_->now(), out);
+}
+
+void ApproachLoop::command_neck(const Eigen::Vector2d& target, double now, StepReport& out) {
   for (int j = 0; j < 2; ++j) neck_command_[j] = std::clamp(target[j], neck_lo_[j], neck_hi_[j]);
   neck_->command_positions(neck_command_);
   neck_ready_ = now + params_.neck_settle;
   out.neck_target = Eigen::Vector2d(neck_command_[0], neck_command_[1]);
-  out.status = StepStatus::walking;
-  out.time = clock_->now();
 }
 
 ApproachReport ApproachLoop::run(const StepCallback& on_step) {

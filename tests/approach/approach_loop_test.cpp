@@ -3,10 +3,12 @@
 // the loop's own estimate) under both walk policies and acts on the target's blob; with an
 // uninformative network deliberation asks at every step and pauses the base when the helper does
 // not answer; without deliberation it never asks; a running loop allocates nothing per step;
-// bad construction throws.
+// a face cut by the side of the frame turns the neck, one too close to see whole makes the robot
+// step back (both used to stall the loop until max_duration); bad construction throws.
 #include "allocation_counter.hpp"
 
 #include <sensorimotor/approach/approach_loop.hpp>
+#include <sensorimotor/approach/colour_blobs.hpp>
 #include <sensorimotor/testbed/can_table.hpp>
 #include <sensorimotor/testbed/clock.hpp>
 
@@ -152,6 +154,94 @@ TEST(ApproachLoop, DeliberationAsksWhenTheNetCannotTell) {
     EXPECT_EQ(s.status, sm::StepStatus::walking);
   }
   EXPECT_EQ(calls, 1);
+}
+
+namespace {
+
+// One can, no misses or reflections; the first frame's blob of the can and whether it touches
+// the border (bottom: its last row is the frame's).
+struct FirstView {
+  bool touches_border = false, touches_bottom = false;
+};
+FirstView first_view(const tb::CanTable::Params& p) {
+  tb::DeterministicClock clock;
+  tb::CanTable world(clock, p);
+  sensorimotor::robot::Frame frame;
+  world.camera().grab_into(frame);
+  sm::ColourBlobDetector::Params dp;
+  dp.colour = p.face_colour;
+  sm::ColourBlobDetector d(dp);
+  FirstView v;
+  for (std::size_t i = 0; i < d.detect(frame.image, p.neck_start); ++i) {
+    if (world.can_at(d.blob(i).centroid) != 0) continue;
+    v.touches_border = d.touches_border(i);
+    const cv::Rect box = d.bounding_box(i);
+    v.touches_bottom = box.y + box.height == frame.image.rows;
+  }
+  return v;
+}
+
+tb::CanTable::Params one_can() {
+  tb::CanTable::Params p;
+  p.seed = 3;
+  p.cans = 1;
+  p.target = 0;
+  p.miss_probability = 0.0;
+  p.false_blob_probability = 0.0;
+  p.peak_probability = 0.0;
+  return p;
+}
+
+}  // namespace
+
+TEST(ApproachLoop, AFaceCutByTheSideTurnsTheNeckUntilItIsSeenWhole) {
+  tb::CanTable::Params p = one_can();
+  bool found = false;
+  for (double yaw = 0.2; yaw < 0.9 && !found; yaw += 0.01) {  // the first neck yaw that cuts the face
+    p.neck_start = {0.35, yaw};
+    found = first_view(p).touches_border;
+  }
+  ASSERT_TRUE(found);
+  tb::DeterministicClock clock;
+  tb::CanTable world(clock, p);
+  int calls = 0;
+  const sm::Discretizer disc = hand_discretizer();  // the loop keeps references: they must outlive it
+  const sm::NaiveBayesNet net = hand_net();
+  sm::ApproachLoop loop(world.camera(), world.neck(), world.base(), clock, disc, net, loop_params(p, sm::WalkPolicy::step_by_step),
+                        oracle(world, &calls));
+  const sm::StepReport& first = loop.step();
+  EXPECT_EQ(first.status, sm::StepStatus::unidentified);
+  EXPECT_LT(first.neck_target[1], p.neck_start[1] - 0.05);  // turned back toward the can (it lies to the right)
+  const sm::ApproachReport r = loop.run();
+  ASSERT_TRUE(r.arrived);
+  EXPECT_LT(world.goal_error(0, 0.35).first, 0.06);
+}
+
+TEST(ApproachLoop, TooCloseToSeeTheFaceStepsBack) {
+  tb::CanTable::Params p = one_can();
+  p.neck_start = {p.neck_upper[0], 0.0};  // already the lowest gaze
+  bool found = false;
+  for (double x = -0.35; x < -0.02 && !found; x += 0.01) {  // the farthest start that cuts the face at the bottom
+    p.start = {x, 0.0, 0.0};
+    found = first_view(p).touches_bottom;
+  }
+  ASSERT_TRUE(found);
+  tb::DeterministicClock clock;
+  tb::CanTable world(clock, p);
+  int calls = 0;
+  const sm::Discretizer disc = hand_discretizer();  // the loop keeps references: they must outlive it
+  const sm::NaiveBayesNet net = hand_net();
+  sm::ApproachLoop loop(world.camera(), world.neck(), world.base(), clock, disc, net, loop_params(p, sm::WalkPolicy::step_by_step),
+                        oracle(world, &calls));
+  const sm::StepReport& first = loop.step();
+  EXPECT_EQ(first.status, sm::StepStatus::unidentified);
+  EXPECT_LT(first.command.dx, 0.0);
+  EXPECT_EQ(first.command.dy, 0.0);
+  const double x0 = world.pose().x;
+  int steps = 1;
+  while (loop.step().status == sm::StepStatus::unidentified && steps < 50) ++steps;
+  EXPECT_LT(steps, 50);  // the face came into view whole: identified
+  EXPECT_LT(world.pose().x, x0);  // by stepping back
 }
 
 TEST(ApproachLoop, RunningStepsAllocateNothing) {

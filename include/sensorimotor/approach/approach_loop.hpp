@@ -28,12 +28,12 @@ namespace sensorimotor {
 /// What one step of ApproachLoop did.
 enum class StepStatus {
   identified,     ///< the helper gave the first identification; the object is localised
-  unidentified,   ///< no first identification yet (no answer, or it could not be localised)
+  unidentified,   ///< no first identification yet (no answer, or it could not be localised: recovery as for not_localised)
   walking,        ///< a blob was chosen and localised; walk and look-at commands were sent
   arrived,        ///< the stop rule holds (and the gaze is centred): the base is stopped
   paused,         ///< the network was not confident and the helper gave no answer: the base is stopped
-  no_candidates,  ///< no blob in the frame
-  not_localised,  ///< the chosen blob gave no localisation: nothing was commanded
+  no_candidates,  ///< no blob in the frame: the neck turns to where the object should be now (ζ̂ carried over the motion since)
+  not_localised,  ///< the chosen blob gave no localisation (e.g. cut by the border): the neck turns to centre it (or, too close, the base steps back)
   camera_ended,   ///< the camera stream ended
 };
 
@@ -96,6 +96,13 @@ struct ApproachReport {
 /// continuous policy switches to step-by-step, §5), and the neck is sent to the posture that
 /// centres the object where it will be (eq. 4). The very first identification comes from the
 /// helper (§5: "the first detection of the object … provided remotely").
+///
+/// Recovery (ours; 002 does not say): a chosen blob that cannot be localised — its face cut by
+/// the image border, or no trapezoid fitted — gets the neck turned to centre it and no walk
+/// command, or, when it runs off the bottom with the neck at its lowest gaze (too close), a step
+/// back of v_x · Δ; a frame without blobs turns the neck to where ζ̂, carried over the motion since, puts
+/// the object. Without them a slip that pushes the target's face to the border stalled the loop
+/// until max_duration (example 05, seed 53 with three times the testbed's walk noise).
 ///
 /// Storage is sized in the constructor and on the first frame: once running a step allocates
 /// nothing (tests/approach: a whole approach on an allocation-free robot). The report returned
@@ -169,6 +176,8 @@ class ApproachLoop {
   void wait_until_ready();
   bool localise(std::size_t blob, EgoLocation& out);
   void act(std::size_t blob, StepReport& out);
+  void recover_view(std::size_t blob, const Eigen::Vector2d& neck, double rho, StepReport& out);
+  void command_neck(const Eigen::Vector2d& target, double now, StepReport& out);
 
   robot::Camera* camera_;
   robot::JointGroup* neck_;

@@ -93,7 +93,10 @@ class CanTable {
     // walk
     double walk_vx = 0.022, walk_vy = 0.04, walk_omega = 0.106;  ///< mean speeds (002 §5)
     double walk_noise = 0.08;     ///< relative sd of each walked component
-    Eigen::Vector3d walk_noise_abs{0.003, 0.003, 0.008};  ///< sd per √s of walking: m, m, rad
+    /// sd per √s of walking: m, m, rad. About 1 cm after a 1.7 s step, a small humanoid's
+    /// odometry; with a third of it the anticipation stayed accurate to a few mm over the long
+    /// delay and 002 Fig. 7's loss of discriminative power did not show on every seed range.
+    Eigen::Vector3d walk_noise_abs{0.009, 0.009, 0.024};
     double pace_noise = 0.1;      ///< relative sd of the walking pace, per command
     double slip_rate = 0.15;      ///< slips per second of walking
     double slip_xy = 0.01, slip_yaw = 0.02;  ///< sd of a slip, m and rad
