@@ -192,6 +192,20 @@ tb::CanTable::Params one_can() {
   return p;
 }
 
+// A step-by-step loop on `p` with the hand-set net and the oracle; the loop keeps references to
+// the world, the discretiser and the net, so they live beside it.
+struct OneCanLoop {
+  explicit OneCanLoop(const tb::CanTable::Params& p)
+      : world(clock, p), loop(world.camera(), world.neck(), world.base(), clock, disc, net, loop_params(p, sm::WalkPolicy::step_by_step),
+                             oracle(world, &calls)) {}
+  tb::DeterministicClock clock;
+  tb::CanTable world;
+  const sm::Discretizer disc = hand_discretizer();
+  const sm::NaiveBayesNet net = hand_net();
+  int calls = 0;
+  sm::ApproachLoop loop;
+};
+
 }  // namespace
 
 TEST(ApproachLoop, AFaceCutByTheSideTurnsTheNeckUntilItIsSeenWhole) {
@@ -202,13 +216,9 @@ TEST(ApproachLoop, AFaceCutByTheSideTurnsTheNeckUntilItIsSeenWhole) {
     found = first_view(p).touches_border;
   }
   ASSERT_TRUE(found);
-  tb::DeterministicClock clock;
-  tb::CanTable world(clock, p);
-  int calls = 0;
-  const sm::Discretizer disc = hand_discretizer();  // the loop keeps references: they must outlive it
-  const sm::NaiveBayesNet net = hand_net();
-  sm::ApproachLoop loop(world.camera(), world.neck(), world.base(), clock, disc, net, loop_params(p, sm::WalkPolicy::step_by_step),
-                        oracle(world, &calls));
+  OneCanLoop run(p);
+  tb::CanTable& world = run.world;
+  sm::ApproachLoop& loop = run.loop;
   const sm::StepReport& first = loop.step();
   EXPECT_EQ(first.status, sm::StepStatus::unidentified);
   EXPECT_LT(first.neck_target[1], p.neck_start[1] - 0.05);  // turned back toward the can (it lies to the right)
@@ -226,13 +236,9 @@ TEST(ApproachLoop, TooCloseToSeeTheFaceStepsBack) {
     found = first_view(p).touches_bottom;
   }
   ASSERT_TRUE(found);
-  tb::DeterministicClock clock;
-  tb::CanTable world(clock, p);
-  int calls = 0;
-  const sm::Discretizer disc = hand_discretizer();  // the loop keeps references: they must outlive it
-  const sm::NaiveBayesNet net = hand_net();
-  sm::ApproachLoop loop(world.camera(), world.neck(), world.base(), clock, disc, net, loop_params(p, sm::WalkPolicy::step_by_step),
-                        oracle(world, &calls));
+  OneCanLoop run(p);
+  tb::CanTable& world = run.world;
+  sm::ApproachLoop& loop = run.loop;
   const sm::StepReport& first = loop.step();
   EXPECT_EQ(first.status, sm::StepStatus::unidentified);
   EXPECT_LT(first.command.dx, 0.0);
