@@ -1,7 +1,8 @@
 // body: one BodyDefinition::observe() per frame at 320×240 (saliency, per-region
-// correlation, and the log-polar cut and memory record when a sample stores) on a recorded
-// second of the testbed arm moving, against the OpenCV path a user would write for the same
-// per-frame vision (cvtColor + absdiff + moments, then warpPolar around the centre of mass).
+// correlation, and the log-polar cut and memory record when a sample stores) on 4 recorded
+// seconds of the testbed arm moving, against the OpenCV path a user would write for the same
+// per-frame vision (cvtColor + absdiff + moments every frame, warpPolar around the centre of
+// mass on the frames where ours stores).
 #include "bench_common.hpp"
 
 #include <sensorimotor/body.hpp>
@@ -45,21 +46,30 @@ BodyDefinition::Params params() {
   return p;
 }
 
+// One pass of ours over the recording: which frames stored a record, and whether every record
+// is mostly arm in the ground truth.
+struct Pass {
+  std::vector<bool> stored;
+  int records = 0, on_arm = 0;
+};
+Pass one_pass(const Recording& r) {
+  BodyDefinition body(params());
+  Pass p;
+  for (std::size_t k = 0; k < r.frames.size(); ++k) {
+    const BodyObservation& o = body.observe(r.frames[k], (k + 1) / 30.0, r.head[k], r.arm[k]);
+    p.stored.push_back(o.stored);
+    if (!o.stored) continue;
+    ++p.records;
+    p.on_arm += 2 * cv::countNonZero(o.blob_mask & r.truth[k]) >= cv::countNonZero(o.blob_mask);
+  }
+  return p;
+}
+
 const bool registered = [] {
   add("BM_BodyDefinitionStep/320x240", [](benchmark::State& state) {
     const Recording r = record();
-    // Output check: one pass stores records, and every one is mostly arm in the ground truth.
-    {
-      BodyDefinition body(params());
-      int stored = 0, on_arm = 0;
-      for (std::size_t k = 0; k < r.frames.size(); ++k) {
-        const BodyObservation& o = body.observe(r.frames[k], (k + 1) / 30.0, r.head[k], r.arm[k]);
-        if (!o.stored) continue;
-        ++stored;
-        on_arm += 2 * cv::countNonZero(o.blob_mask & r.truth[k]) >= cv::countNonZero(o.blob_mask);
-      }
-      if (!check(state, stored > 0 && on_arm == stored, "BodyDefinition stored no record, or one off the arm")) return;
-    }
+    const Pass pass = one_pass(r);  // output check: records are stored, each mostly arm
+    if (!check(state, pass.records > 0 && pass.on_arm == pass.records, "BodyDefinition stored no record, or one off the arm")) return;
     BodyDefinition body(params());
     std::size_t k = 0;
     for (auto _ : state) {
@@ -70,9 +80,14 @@ const bool registered = [] {
     }
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(r.frames[0].total() * 3));
   });
+  // The peer: the OpenCV path a user would write for the same per-frame vision — cvtColor,
+  // absdiff with the previous frame and moments for the moving point every frame — and a
+  // log-polar warpPolar around it on the frames where ours stored a record (ours cuts its blob
+  // only then), so that both do the same work on the same frames.
   add("BM_BodyDefinitionStep_Peer/320x240", [](benchmark::State& state) {
     const Recording r = record();
-    cv::Mat gray[2], diff, polar;
+    const Pass pass = one_pass(r);
+    cv::Mat gray[2], diff, polar(128, 64, CV_8UC3);
     cv::cvtColor(r.frames[0], gray[0], cv::COLOR_BGR2GRAY);
     cv::cvtColor(r.frames[1], gray[1], cv::COLOR_BGR2GRAY);
     cv::absdiff(gray[1], gray[0], diff);
@@ -86,7 +101,9 @@ const bool registered = [] {
       const cv::Moments m = cv::moments(diff, false);
       const cv::Point2f centre = m.m00 > 0 ? cv::Point2f(static_cast<float>(m.m10 / m.m00), static_cast<float>(m.m01 / m.m00))
                                            : cv::Point2f(160.f, 120.f);
-      cv::warpPolar(frame, polar, cv::Size(64, 128), centre, 64.0, cv::WARP_POLAR_LOG | cv::INTER_LINEAR);
+      if (pass.stored[k % r.frames.size()]) {
+        cv::warpPolar(frame, polar, cv::Size(64, 128), centre, 64.0, cv::WARP_POLAR_LOG | cv::INTER_LINEAR);
+      }
       benchmark::DoNotOptimize(polar.data);
       current = 1 - current;
       ++k;

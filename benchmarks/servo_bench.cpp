@@ -39,8 +39,10 @@ servo::ViewController::Params controller_params() {
   return p;
 }
 
-// The step as a user would write it with OpenCV: Matx for the small pieces, cv::Mat for the
-// 5×7 task matrix, cv::invert(DECOMP_SVD) for J^#, P = I − J^# J formed explicitly.
+// The peer: the same step (eq. 11, eq. 9 in the null space) as a user tuning it would write it
+// with OpenCV: Matx for the small pieces, every cv::Mat preallocated and written by cv::gemm in
+// place, cv::invert(DECOMP_SVD) for J^# (its SVD buffers are OpenCV's own), and the null-space
+// term as q_n − J^# (J q_n) rather than a 7×7 projector: dq = J^# (e − J q_n) + q_n.
 class OpenCvStep {
  public:
   explicit OpenCvStep(const StepInputs& in) {
@@ -70,7 +72,13 @@ class OpenCvStep {
     goal_size_ = in.goal.depth;
     s_u_ = in.goal.s_u;
     s_v_ = in.goal.s_v;
-    identity_ = cv::Mat::eye(7, 7, CV_64F);
+    J_.create(5, 7, CV_64F);
+    e_.create(5, 1, CV_64F);
+    q_n_.create(7, 1, CV_64F);
+    J_pinv_.create(7, 5, CV_64F);
+    Jq_.create(5, 1, CV_64F);
+    r_.create(5, 1, CV_64F);
+    dq_.create(7, 1, CV_64F);
   }
 
   const cv::Mat& run() {
@@ -83,24 +91,22 @@ class OpenCvStep {
     }
     const cv::Vec3d j_u = cv::normalize(cv::Vec3d(J_im(0, 0), J_im(0, 1), J_im(0, 2)));
     const cv::Vec3d j_v = cv::normalize(cv::Vec3d(J_im(1, 0), J_im(1, 1), J_im(1, 2)));
-    const cv::Vec3d N = cv::normalize(j_u.cross(j_v));
+    cv::Vec3d N = cv::normalize(j_u.cross(j_v));
     cv::Matx32d B(j_u[0], j_v[0], j_u[1], j_v[1], j_u[2], j_v[2]);
     cv::Matx23d B_pinv;
     cv::invert(B, B_pinv, cv::DECOMP_SVD);
 
-    J_.create(5, 7, CV_64F);
-    cv::Mat(cv::Mat(J_im) * J_pos_).copyTo(J_.rowRange(0, 2));
-    cv::Mat(cv::Mat(N).t() * J_pos_).copyTo(J_.row(2));
-    cv::Mat(cv::Mat(B_pinv) * J_rot_).copyTo(J_.rowRange(3, 5));
+    cv::Mat image_rows = J_.rowRange(0, 2), depth_row = J_.row(2), rotation_rows = J_.rowRange(3, 5);
+    cv::gemm(cv::Mat(2, 3, CV_64F, J_im.val), J_pos_, 1.0, cv::noArray(), 0.0, image_rows);
+    cv::gemm(cv::Mat(3, 1, CV_64F, N.val), J_pos_, 1.0, cv::noArray(), 0.0, depth_row, cv::GEMM_1_T);
+    cv::gemm(cv::Mat(2, 3, CV_64F, B_pinv.val), J_rot_, 1.0, cv::noArray(), 0.0, rotation_rows);
 
-    e_.create(5, 1, CV_64F);
     e_.at<double>(0) = goal_[0] - uv_[0];
     e_.at<double>(1) = goal_[1] - uv_[1];
     e_.at<double>(2) = -0.002 * (goal_size_ - size_);
     e_.at<double>(3) = s_u_;
     e_.at<double>(4) = s_v_;
 
-    q_n_.create(7, 1, CV_64F);
     for (int i = 0; i < 7; ++i) {
       const double lo = q_min_.at<double>(i), hi = q_max_.at<double>(i);
       const double x = 3.0 * (q_.at<double>(i) - 0.5 * (hi + lo)) / (hi - lo);
@@ -108,18 +114,19 @@ class OpenCvStep {
     }
 
     cv::invert(J_, J_pinv_, cv::DECOMP_SVD);
-    P_ = identity_ - J_pinv_ * J_;
-    dq_ = J_pinv_ * e_ + P_ * q_n_;
+    cv::gemm(J_, q_n_, 1.0, cv::noArray(), 0.0, Jq_);
+    cv::subtract(e_, Jq_, r_);
+    cv::gemm(J_pinv_, r_, 1.0, q_n_, 1.0, dq_);
     return dq_;
   }
 
  private:
   cv::Matx34d A_;
   cv::Vec3d p_;
-  cv::Mat J_pos_, J_rot_, q_, q_min_, q_max_, identity_;
+  cv::Mat J_pos_, J_rot_, q_, q_min_, q_max_;
   cv::Vec2d uv_, goal_;
   double size_ = 0, goal_size_ = 0, s_u_ = 0, s_v_ = 0;
-  cv::Mat J_, e_, q_n_, J_pinv_, P_, dq_;
+  cv::Mat J_, e_, q_n_, J_pinv_, Jq_, r_, dq_;
 };
 
 double max_rel_diff(const servo::JointVector& ours, const cv::Mat& theirs) {
