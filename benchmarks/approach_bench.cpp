@@ -94,6 +94,8 @@ const bool registered = [] {
     }
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(frame.total() * frame.elemSize()));
   });
+  // Peer: inRange + connectedComponentsWithStats + per-blob moments, the OpenCV chain a user would write for
+  // colour blobs (a subset of ours).
   add("BM_ColourBlobs_Peer/" + name, [](benchmark::State& state) {
     const cv::Mat frame = can_frame();
     const ColourBlobDetector::Params d = detector_params();

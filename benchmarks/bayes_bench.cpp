@@ -164,6 +164,7 @@ const bool registered = [] {
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * kBlobs);
   });
+  // Peer: the same eq. (6)-(7) in linear space over cv::Mat CPTs; OpenCV has no discrete Bayesian network.
   add("BM_NaiveBayesSelect_Peer/" + select_size, [](benchmark::State& state) {
     const PeerNet peer(random_net(7));
     std::vector<cv::Mat> sets;
@@ -202,6 +203,7 @@ const bool registered = [] {
     }
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(mask.total()));
   });
+  // Peer: cv::moments + findContours + minAreaRect, OpenCV's own moments and oriented box of a blob.
   add(std::string("BM_BlobFeatures_Peer/") + qvga.name, [qvga](benchmark::State& state) {
     const cv::Mat mask = ellipse_mask(qvga.size);
     std::vector<std::vector<cv::Point>> contours;

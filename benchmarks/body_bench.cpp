@@ -154,6 +154,7 @@ const bool registered = [] {
     }
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 2 * 320 * 240);
   });
+  // Peer: cv::phaseCorrelate on the same pair, OpenCV's image-shift estimator (one peak, no vote).
   add("BM_ViewShiftPair_Peer/320x240", [head_pair](benchmark::State& state) {
     const HeadPair p = head_pair();
     cv::Mat f[2], window;

@@ -27,6 +27,7 @@ const bool registered = [] {
       }
       state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(bgr.total() * 3));
     });
+    // Peer: cv::transform with weights (1/3, 1/3, 1/3), which computes the same grey image.
     add(std::string("BM_MeanGray_Peer/") + s.name, [size](benchmark::State& state) {
       const cv::Mat bgr = random_bgr(size);
       cv::Mat gray;

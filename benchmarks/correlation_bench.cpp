@@ -87,6 +87,8 @@ const bool registered = [] {
       }
       state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
     });
+    // Peer: the window's Pearson correlation recomputed with cv::mean, cv::subtract and Mat::dot on each
+    // push.
     add("BM_SlidingPearson_Peer/" + size, [n](benchmark::State& state) {
       const Signal s = make_signal();
       OpenCvPearson peer(n);

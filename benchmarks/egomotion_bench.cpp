@@ -111,6 +111,8 @@ void estimator_bench(benchmark::State& state, ego::EgomotionEstimator::Mode mode
 const bool registered = [] {
   add("BM_Egomotion/1000vectors", [](benchmark::State& state) { estimator_bench(state, ego::EgomotionEstimator::Mode::general); });
   add("BM_EgomotionPlanar/1000vectors", [](benchmark::State& state) { estimator_bench(state, ego::EgomotionEstimator::Mode::planar); });
+  // Peer: findEssentialMat (RANSAC, 5-point) + recoverPose on the same tracks through a virtual pinhole,
+  // OpenCV's egomotion from correspondences.
   add("BM_Egomotion_Peer/1000vectors", [](benchmark::State& state) {
     const Flows& f = flows();
     const PinholeTracks tracks(f);
@@ -142,6 +144,7 @@ const bool registered = [] {
     }
     state.SetLabel("tracks=" + std::to_string(out.size()));
   });
+  // Peer: the same two calcOpticalFlowPyrLK calls (forward, backward) on the same grid, OpenCV's sparse flow.
   add("BM_TrackFlow_Peer/320x320", [](benchmark::State& state) {
     const Flows& f = flows();
     std::vector<cv::Point2f> start;

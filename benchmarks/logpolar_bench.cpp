@@ -76,6 +76,7 @@ const bool registered = [] {
     const cv::Size size = s.size;
     const std::string tail = std::string("/r120_64x128/") + s.name;
     add("BM_LogPolarSegment" + tail, [size](benchmark::State& state) { run_ours(state, size); });
+    // Peer: cv::warpPolar(WARP_POLAR_LOG) to the same grid, the nearest OpenCV call (it only samples).
     add("BM_LogPolarSegment_Peer" + tail, [size](benchmark::State& state) { run_peer(state, size); });
     add("BM_LogPolarSegment_Floor" + tail, [size](benchmark::State& state) { run_floor(state, size); });
   }

@@ -100,6 +100,7 @@ const bool registered = [] {
       }
       state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * static_cast<std::int64_t>(n)));
     });
+    // Peer: cv::batchDistance (K = 1, L2 squared) over the head postures, OpenCV's nearest-neighbour scan.
     add("BM_MemoryRecall_Peer/" + size, [n](benchmark::State& state) {
       const Fixture f(n);
       std::vector<cv::Mat> queries;
@@ -138,6 +139,7 @@ const bool registered = [] {
       }
       state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * static_cast<std::int64_t>(n)));
     });
+    // Peer: cv::batchDistance (K = 1, L2 squared) over [q_h, q_a], OpenCV's nearest-neighbour scan.
     add("BM_MemoryNearestPosture_Peer/" + size, [n](benchmark::State& state) {
       const Fixture f(n);
       std::vector<cv::Mat> queries;

@@ -113,6 +113,8 @@ const bool registered = [] {
     const cv::Size size = s.size;
     add(std::string("BM_MotionSaliency/") + s.name,
         [size](benchmark::State& state) { run_ours(state, scene_frames(size)); });
+    // Peer: cvtColor + absdiff + moments on the same frames, the OpenCV frame-difference saliency a user
+    // would write.
     add(std::string("BM_MotionSaliency_Peer/") + s.name,
         [size](benchmark::State& state) { run_peer(state, scene_frames(size)); });
     add(std::string("BM_MotionSaliency_Floor/") + s.name, [size](benchmark::State& state) { run_floor(state, size); });
@@ -123,6 +125,7 @@ const bool registered = [] {
   if (probe.size() == 2) {
     const cv::Size size = probe[0].size();
     add("BM_MotionSaliency/vtest", [](benchmark::State& state) { run_ours(state, vtest_frames(kVtestFrames)); });
+    // Peer: the same cvtColor + absdiff + moments on the frames of vtest.avi.
     add("BM_MotionSaliency_Peer/vtest",
         [](benchmark::State& state) { run_peer(state, vtest_frames(kVtestFrames)); });
     add("BM_MotionSaliency_Floor/vtest", [size](benchmark::State& state) { run_floor(state, size); });

@@ -155,6 +155,7 @@ const bool registered = [] {
     if (s.size.width > 640) continue;
     const cv::Size size = s.size;
     add(std::string("BM_SnapshotSegment/") + s.name, [size](benchmark::State& state) { run_ours(state, size); });
+    // Peer: BackgroundSubtractorMOG2::apply with a frozen background, OpenCV's per-pixel figure/ground model.
     add(std::string("BM_SnapshotSegment_Peer/") + s.name, [size](benchmark::State& state) { run_peer(state, size); });
     add(std::string("BM_SnapshotSegment_Floor/") + s.name, [size](benchmark::State& state) { run_floor(state, size); });
   }

@@ -155,6 +155,7 @@ const bool registered = [] {
       benchmark::ClobberMemory();
     }
   });
+  // Peer: OpenCvStep above, the same step with preallocated cv::Mat, cv::gemm and cv::invert(DECOMP_SVD).
   add("BM_ViewControllerStep_Peer/7dof", [](benchmark::State& state) {
     const StepInputs in;
     OpenCvStep peer(in);

@@ -44,6 +44,7 @@ const bool registered = [] {
     }
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 2 * static_cast<std::int64_t>(a.total()));
   });
+  // Peer: cv::norm(a, b, NORM_L2SQR), OpenCV's sum of squared differences.
   add("BM_Ssd_Peer/166x166", [](benchmark::State& state) {
     const cv::Mat a = grey(kSize, 1), b = grey(kSize, 2);
     if (!check(state, cv::norm(a, b, cv::NORM_L2SQR) > 0.0, "cv::norm returned 0 on different images")) return;
@@ -66,6 +67,7 @@ const bool registered = [] {
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * kNodes);
   });
+  // Peer: the same scan over the nodes with cv::norm(NORM_L2SQR).
   add("BM_Localize_Peer/1000nodes", [](benchmark::State& state) {
     const topomap::TopologicalMap& map = thousand_nodes();
     const cv::Mat live = map.node(617).image.clone();

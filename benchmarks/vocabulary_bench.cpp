@@ -74,6 +74,7 @@ const bool registered = [] {
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * kSamples);
   });
+  // Peer: cv::kmeans with KMEANS_PP_CENTERS and the same attempts on one thread.
   add("BM_KMeans_Peer/" + size, [](benchmark::State& state) {
     const cv::Mat data = to_float(make_samples());
     cv::Mat labels, centres;
