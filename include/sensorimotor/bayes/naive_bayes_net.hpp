@@ -291,7 +291,6 @@ class NaiveBayesNet {
     o_given_b_.push_back(Eigen::MatrixXd::Constant(2, k, 1.0 / k));
     log_likelihood_.emplace_back(2, k);
     offset_.push_back(table_.size());
-    level_count_.push_back(k);
     table_.resize(table_.size() + 2 * static_cast<std::size_t>(k));
     tabulate(features() - 1);
   }
@@ -337,7 +336,7 @@ class NaiveBayesNet {
       check::fail(fn, "candidates", "must have " + std::to_string(features()) + " columns", std::to_string(candidates.cols()) + " columns");
     }
     for (std::size_t i = 0; i < features(); ++i) {
-      const unsigned k_max = static_cast<unsigned>(level_count_[i]);
+      const auto k_max = static_cast<unsigned>(o_given_b_[i].cols());
       for (Eigen::Index r = 0; r < candidates.rows(); ++r) {
         const int k = candidates(r, static_cast<Eigen::Index>(i));
         if (static_cast<unsigned>(k) >= k_max) check_level(k, i, fn, "candidates");
@@ -367,7 +366,6 @@ class NaiveBayesNet {
   std::vector<Eigen::MatrixXd> log_likelihood_;  // row o, column k: log L_i(o, k)
   std::vector<double> table_;           // log L_i(o, k) at table_[offset_[i] + 2k + o], for posterior() and select()
   std::vector<std::size_t> offset_;     // feature i's first entry in table_
-  std::vector<int> level_count_;        // K_i
 };
 
 }  // namespace sensorimotor
