@@ -34,9 +34,10 @@ std::size_t uniform_index(std::mt19937_64& rng, std::size_t n) {
 // Uniform double in [0, 1) from the top 53 bits.
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0); }
 
+// The iterative solver, not computeDirect(): the closed form loses the small eigenvalues of an
+// ill-conditioned Σ (a floored 1e-3 under a variance of 3.6e5 came back as -2.5e-4).
 Eigen::Matrix3d floored(const Eigen::Matrix3d& S, double floor) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
-  eigen.computeDirect(0.5 * (S + S.transpose()));
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(0.5 * (S + S.transpose()));
   return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(floor).asDiagonal() * eigen.eigenvectors().transpose();
 }
 
@@ -51,8 +52,7 @@ void check_component(const ColorGmm::Component& c, const char* fn, const std::st
   if (!((S - S.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale)) {
     check::fail(fn, name + ".covariance", "must be symmetric", "an asymmetric matrix");
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
-  eigen.computeDirect(S, Eigen::EigenvaluesOnly);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(S, Eigen::EigenvaluesOnly);
   const double lo = eigen.eigenvalues().minCoeff(), hi = eigen.eigenvalues().maxCoeff();
   if (!(lo >= 1e-6 && hi <= 1e8)) {
     check::fail(fn, name + ".covariance", "must have eigenvalues in [1e-6, 1e8]", "[" + check::to_text(lo) + ", " + check::to_text(hi) + "]");

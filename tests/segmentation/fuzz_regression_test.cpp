@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <cstdio>
 #include <string>
 
@@ -55,6 +57,30 @@ TEST(FuzzRegression, SubsetKeepsAtLeastOneSamplePerComponent) {
   double total = 0.0;
   for (const auto& c : gmm.components()) total += c.weight;
   EXPECT_NEAR(total, 1.0, 1e-9);
+}
+
+// fuzz_color_gmm: 45 black pixels and three far colours (one of 1409 grey levels). The M-step
+// floored Σ_k through Eigen's closed-form 3x3 solver, which returned a floored eigenvalue of
+// 1e-3 under one of 3.6e5 as -2.5e-4, and the model then failed its own constructor's check
+// (fit() threw for a valid input). Both the floor and the check use the iterative solver.
+TEST(FuzzRegression, FlooredCovarianceOfAnIllConditionedClusterStaysAboveTheFloor) {
+  cv::Mat image(3, 16, CV_32FC3, cv::Scalar::all(0));
+  const float head[] = {-4.02179339e-08f, 9.76381302e+01f, 1.11614784e+02f, 2.13027237e+02f, -4.87182625e-02f, 1.98951929e-14f,
+                        1.17471826e-37f,  -3.97722839e+02f, 0.0f,            1.40914465e+03f, 1.58716440e+00f};
+  std::copy(std::begin(head), std::end(head), image.ptr<float>(0));
+  sm::ColorGmm::Params p;
+  p.components = 2;
+  p.max_iterations = 13;
+  p.tolerance = 0.0;
+  p.variance_floor = 1e-3;
+  p.max_samples = 187;
+  p.seed = 36438;
+  const sm::ColorGmm gmm = sm::ColorGmm::fit(image, cv::Mat(), p);
+  ASSERT_EQ(gmm.size(), 2);
+  for (const auto& c : gmm.components()) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(c.covariance, Eigen::EigenvaluesOnly);
+    EXPECT_GE(eigen.eigenvalues()[0], p.variance_floor * (1.0 - 1e-9));
+  }
 }
 
 // fuzz_background_model: a colour of -DBL_MAX (finite) made (I − Ī)ᵀ Σ⁻¹ (I − Ī) overflow and
