@@ -1,20 +1,32 @@
-// 02_body_definition: the experiments of 000 §IV on the testbed arm world, five seeds each.
+// 02_body_definition: the experiments of 000 §IV on the testbed arm world, one trial per seed.
 //
 // For every condition of Table I it runs BodyExplorer (babbling or a periodic pattern → PID →
 // robot; frames → BodyDefinition → memory) until the memory holds its capacity, and prints
-//   result experiment=<name> trials=5 capacity=<N> fill_time_mean_s=<x> fill_time_sd_s=<x> body_rate=<x>
+//   result experiment=<name> trials=<n> capacity=<N> fill_time_mean_s=<x> fill_time_sd_s=<x> body_rate=<x>
+//          fill_time_median_s=<x> unfilled_trials=<k>
+// (a trial that does not fill within max_duration counts at max_duration in the mean, sd and
+// median, and in unfilled_trials). Exp. 3(a) (Fig. 17) runs at least 20 seeds (the range
+// given, extended from its first seed when shorter), from two home postures (the edge of the
+// view, Fig. 19 (d), and mid-view), and prints the one-sided exact Mann–Whitney U p-values of
+// "fills faster than at 0 % attraction":
+//   result experiment=exp3a_mann_whitney home=<edge|mid> seeds=<A-B> p_25_vs_0=<p> p_50_vs_0=<p>
 // A stored record is body when at least half of its blob pixels are arm, glove or stick in the
-// world's ground truth. Exp. 3(b) fills a memory of 100 records, then for random commands
-// compares the anticipated location X_s^p (eq. 18–20) with where that point of the arm really
-// is after the movement:
-//   result experiment=exp3b_anticipation median_error_px=<x>
+// world's ground truth. Exp. 3(b) fills a memory of 100 records, then for commands drawn by
+// global babbling (attraction 0, so that they do not land on remembered postures) compares
+// the anticipated location X_s^p with where that point of the arm really is after the
+// movement, for eq. (18)–(20) alone, anticipate_linear and anticipate_compensated:
+//   result experiment=exp3b_anticipation median_error_px=<x> eq18_median_error_px=<x> linear_median_error_px=<x>
 // Pictures (Fig. 10/11/15/17 memory growth, Fig. 14/16 body images, Fig. 18 anticipation) go
 // to --out.
 //
-//   02_body_definition [--out DIR] [--trials N]
+//   02_body_definition [--seeds A-B | --trials N] [--only PREFIX] [--out DIR]
+// (default seeds 1-5; --trials N = seeds 1-N; --only runs the experiments whose name starts
+// with PREFIX, e.g. exp3a, and writes no figures)
 #include <sensorimotor/body.hpp>
 #include <sensorimotor/motor/joint_range.hpp>
 #include <sensorimotor/testbed.hpp>
+#include <sensorimotor/testbed/rank_test.hpp>
+#include <sensorimotor/testbed/seeds.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -44,7 +56,10 @@ struct Condition {
   tb::ArmWorld::Distractor distractor = tb::ArmWorld::Distractor::none;
   tb::ArmWorld::Hand hand = tb::ArmWorld::Hand::bare;
   double attraction = 0.0;
-  double max_duration = 400.0;  // s of robot time before a trial gives up
+  // s of robot time before a trial gives up. The paper ran every trial until it filled (Table
+  // III: the wrist took 542 ± 189 s); 1500 s lets ours fill too, and a trial that does not
+  // is reported (unfilled_trials), never dropped.
+  double max_duration = 1500.0;
   double arm_home_shoulder = 0.0;  // normalised shoulder of the home posture
 };
 
@@ -53,6 +68,7 @@ struct Trial {
   double fill_time = 0.0;
   std::size_t records = 0;
   std::size_t body_records = 0;
+  std::size_t frames = 0, frames_in_view = 0;  // frames seen; of them, with a quarter of the arm in view
   std::vector<cv::Point2d> growth;  // (t, memory size)
   std::vector<cv::Mat> body_images;
 };
@@ -101,6 +117,9 @@ std::unique_ptr<sm::MotorPattern> make_pattern(const Condition& c,
   return std::make_unique<sm::BabblingPattern>(p);
 }
 
+// A quarter of the bare arm's image area (links 170 × 36, 140 × 32 and 45 × 34 px).
+constexpr int kArmInViewPixels = (170 * 36 + 140 * 32 + 45 * 34) / 4;
+
 double body_fraction(const cv::Mat& blob_mask, const cv::Mat& truth) {
   const int blob = cv::countNonZero(blob_mask);
   if (blob == 0) return 0.0;
@@ -126,6 +145,8 @@ Trial run_trial(const Condition& c, std::uint64_t seed, sm::BodyDefinition* keep
   Trial trial;
   trial.growth.emplace_back(0.0, 0.0);
   const sm::ExplorationReport report = explorer.run([&](const sm::BodyObservation& seen, double stamp) {
+    ++trial.frames;
+    trial.frames_in_view += cv::countNonZero(world.body_mask()) >= kArmInViewPixels ? 1 : 0;
     if (!seen.stored) return;
     ++trial.records;
     trial.body_records += body_fraction(seen.blob_mask, world.body_mask()) >= 0.5 ? 1 : 0;
@@ -145,14 +166,16 @@ double median(std::vector<double> v) {
 }
 
 struct Summary {
-  double mean = 0.0, sd = 0.0, median = 0.0, body_rate = 0.0;
+  double mean = 0.0, sd = 0.0, median = 0.0, body_rate = 0.0, in_view = 0.0;
   int unfilled = 0;
 };
 
 Summary summarise(const std::vector<Trial>& trials) {
   Summary s;
-  std::size_t records = 0, body = 0;
+  std::size_t records = 0, body = 0, frames = 0, in_view = 0;
   for (const Trial& t : trials) {
+    frames += t.frames;
+    in_view += t.frames_in_view;
     s.mean += t.fill_time;
     records += t.records;
     body += t.body_records;
@@ -161,6 +184,7 @@ Summary summarise(const std::vector<Trial>& trials) {
   s.mean /= static_cast<double>(trials.size());
   for (const Trial& t : trials) s.sd += (t.fill_time - s.mean) * (t.fill_time - s.mean);
   s.sd = trials.size() > 1 ? std::sqrt(s.sd / static_cast<double>(trials.size() - 1)) : 0.0;
+  s.in_view = frames > 0 ? static_cast<double>(in_view) / static_cast<double>(frames) : 0.0;
   s.body_rate = records > 0 ? static_cast<double>(body) / static_cast<double>(records) : 0.0;
   std::vector<double> times;
   for (const Trial& t : trials) times.push_back(t.fill_time);
@@ -234,22 +258,17 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
   tb::ArmWorld world(clock, wp);
   const Eigen::VectorXd hl = world.head().lower_limits(), hh = world.head().upper_limits();
   const Eigen::VectorXd al = world.arm().lower_limits(), ah = world.arm().upper_limits();
-  // Commands from the robot's own motor intention with full body attraction (S_l): the head
-  // babbles about home, the arm about the posture remembered for that head posture.
+  // Commands from the global babbling the robot explores with (attraction 0: head and arm
+  // about home, σ = 0.3), so that they need not land next to a remembered posture.
   sm::BiasedBabbling::Params bp;
   bp.head_home = Eigen::VectorXd::Zero(tb::ArmWorld::kHeadJoints);
   bp.arm_home = Eigen::VectorXd::Zero(tb::ArmWorld::kArmJoints);
-  bp.attraction_rate = 1.0;
+  bp.attraction_rate = 0.0;
   bp.seed = seed * 31 + 5;
   sm::BiasedBabbling babbling(bp);
   AnticipationResult out;
   for (int i = 0; i < commands; ++i) {
-    const sm::BabblingTarget target = babbling.next([&](const Eigen::VectorXd& head_n, Eigen::VectorXd& arm_n) {
-      Eigen::VectorXd arm;
-      if (!memory.recall_arm(sm::denormalize(head_n, hl, hh), arm)) return false;
-      arm_n = sm::normalize(arm, al, ah).cwiseMax(-1.0).cwiseMin(1.0);
-      return true;
-    });
+    const sm::BabblingTarget target = babbling.next();
     const Eigen::VectorXd q_h = sm::denormalize(target.head, hl, hh), q_a = sm::denormalize(target.arm, al, ah);
     // X_s^p of eq. (18)–(20) with the head's learned image shift and the memory's arm slope
     // (docs/body.md).
@@ -290,10 +309,29 @@ AnticipationResult exp3b(std::uint64_t seed, int commands) {
 
 int main(int argc, char** argv) {
   std::filesystem::path out = ".";
-  int trials = 5;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::string(argv[i]) == "--out") out = argv[i + 1];
-    if (std::string(argv[i]) == "--trials") trials = std::max(1, std::atoi(argv[i + 1]));
+  tb::SeedRange seeds{1, 5};
+  std::string only;  // run only the experiments whose name starts with this (no figures)
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--out" && i + 1 < argc) {
+      out = argv[++i];
+    } else if (arg == "--seeds" && i + 1 < argc) {
+      const std::optional<tb::SeedRange> range = tb::seeds_option("02_body_definition", argv[++i]);
+      if (!range) return 2;
+      seeds = *range;
+    } else if (arg == "--only" && i + 1 < argc) {
+      only = argv[++i];
+    } else if (arg == "--trials" && i + 1 < argc) {
+      const std::optional<tb::SeedRange> one = tb::parse_seed_range(argv[++i]);
+      if (!one || one->first != one->last || one->first < 1) {
+        std::fprintf(stderr, "02_body_definition: --trials wants a whole number >= 1, got '%s'\n", argv[i]);
+        return 2;
+      }
+      seeds = {1, one->first};
+    } else {
+      std::fprintf(stderr, "usage: 02_body_definition [--seeds A-B | --trials N] [--only PREFIX] [--out DIR]\n");
+      return 2;
+    }
   }
   std::filesystem::create_directories(out);
   using D = tb::ArmWorld::Distractor;
@@ -312,42 +350,66 @@ int main(int argc, char** argv) {
       {"exp2b_glove", 100, Motion::babbling, -1, true, D::none, H::glove},
       {"exp2b_stick", 100, Motion::babbling, -1, true, D::none, H::stick},
   };
-  for (const int rate : {0, 25, 50, 75, 100}) {
-    Condition c{"exp3a_attraction_" + std::to_string(rate), 100, Motion::babbling, -1, true};
-    c.attraction = rate / 100.0;
-    // Fig. 19 (d): the home posture puts the arm at the edge of the view, so that global
-    // babbling often loses it; body attraction brings it back (see docs/body.md).
-    c.arm_home_shoulder = 0.5;
-    conditions.push_back(c);
+  // Exp. 3(a): at least 20 seeds, so that the rank test can speak.
+  const tb::SeedRange seeds_3a{seeds.first, seeds.first + std::max(seeds.count(), 20L) - 1};
+  const std::vector<int> rates = {0, 25, 50, 75, 100};
+  for (const bool edge : {true, false}) {
+    for (const int rate : rates) {
+      if (!edge && rate > 50) continue;
+      Condition c{std::string(edge ? "exp3a_attraction_" : "exp3a_mid_attraction_") + std::to_string(rate), 100,
+                  Motion::babbling, -1, true};
+      c.attraction = rate / 100.0;
+      // Fig. 19 (d): the home posture (shoulder at +0.85, normalised) puts the arm mostly
+      // beyond the edge of the view (in view 28 % of the time under global babbling), so that
+      // the hand and view locations only partly overlap; body attraction brings it back (see
+      // docs/body.md). Mid-view: the home of Exp. 2.
+      c.arm_home_shoulder = edge ? 0.85 : 0.0;
+      conditions.push_back(c);
+    }
   }
 
   std::map<std::string, Trial> first_trial;
+  std::map<std::string, std::vector<double>> fill_times;
+  const auto wanted = [&](const std::string& name) { return name.rfind(only, 0) == 0; };
   for (const Condition& c : conditions) {
+    if (!wanted(c.name)) continue;
+    const tb::SeedRange range = c.name.rfind("exp3a_", 0) == 0 ? seeds_3a : seeds;
     std::vector<Trial> runs;
-    for (int s = 1; s <= trials; ++s) runs.push_back(run_trial(c, static_cast<std::uint64_t>(s)));
+    for (long s = range.first; s <= range.last; ++s) runs.push_back(run_trial(c, static_cast<std::uint64_t>(s)));
     const Summary sum = summarise(runs);
-    std::printf("result experiment=%s trials=%d capacity=%zu fill_time_mean_s=%.1f fill_time_sd_s=%.1f body_rate=%.3f",
-                c.name.c_str(), trials, c.capacity, sum.mean, sum.sd, sum.body_rate);
-    std::printf(" fill_time_median_s=%.1f", sum.median);
-    if (sum.unfilled > 0) std::printf(" unfilled_trials=%d", sum.unfilled);
-    std::printf("\n");
+    std::printf("result experiment=%s trials=%zu seeds=%ld-%ld capacity=%zu fill_time_mean_s=%.1f fill_time_sd_s=%.1f body_rate=%.3f",
+                c.name.c_str(), runs.size(), range.first, range.last, c.capacity, sum.mean, sum.sd, sum.body_rate);
+    std::printf(" fill_time_median_s=%.1f unfilled_trials=%d arm_in_view=%.3f\n", sum.median, sum.unfilled, sum.in_view);
     std::fflush(stdout);
     first_trial[c.name] = runs.front();
+    for (const Trial& t : runs) fill_times[c.name].push_back(t.fill_time);
+  }
+  // Fig. 17 as a test: do 25 % and 50 % attraction fill faster than 0 %? (An unfilled trial
+  // counts at max_duration, slower than any that filled: the rank test handles it as a tie.)
+  for (const char* home : {"edge", "mid"}) {
+    if (fill_times[std::string("exp3a_") + (std::string(home) == "mid" ? "mid_" : "") + "attraction_0"].empty()) continue;
+    if (!wanted("exp3a_mann_whitney") && !wanted("exp3a_attraction_")) break;
+    const std::string prefix = std::string("exp3a_") + (std::string(home) == "mid" ? "mid_" : "") + "attraction_";
+    std::printf("result experiment=exp3a_mann_whitney home=%s seeds=%ld-%ld p_25_vs_0=%.4f p_50_vs_0=%.4f\n", home,
+                seeds_3a.first, seeds_3a.last, tb::mann_whitney_less(fill_times[prefix + "25"], fill_times[prefix + "0"]),
+                tb::mann_whitney_less(fill_times[prefix + "50"], fill_times[prefix + "0"]));
   }
 
   // Exp. 3(b): a memory of 100 records per seed, 40 commands each.
+  if (!only.empty() && !wanted("exp3b_anticipation")) return 0;
   AnticipationResult anticipation, all;
-  for (int s = 1; s <= trials; ++s) {
+  for (long s = seeds.first; s <= seeds.last; ++s) {
     AnticipationResult one = exp3b(static_cast<std::uint64_t>(s), 40);
     all.errors.insert(all.errors.end(), one.errors.begin(), one.errors.end());
     all.eq18_errors.insert(all.eq18_errors.end(), one.eq18_errors.begin(), one.eq18_errors.end());
     all.linear_errors.insert(all.linear_errors.end(), one.linear_errors.begin(), one.linear_errors.end());
-    if (s == 1) anticipation = std::move(one);
+    if (s == seeds.first) anticipation = std::move(one);
   }
-  std::printf("result experiment=exp3b_anticipation median_error_px=%.1f trials=%d commands=%zu eq18_median_error_px=%.1f "
+  std::printf("result experiment=exp3b_anticipation median_error_px=%.1f trials=%ld commands=%zu eq18_median_error_px=%.1f "
               "linear_median_error_px=%.1f\n",
-              median(all.errors), trials, all.errors.size(), median(all.eq18_errors), median(all.linear_errors));
+              median(all.errors), seeds.count(), all.errors.size(), median(all.eq18_errors), median(all.linear_errors));
 
+  if (!only.empty()) return 0;
   // Figures.
   auto growth_plot = [&](const std::string& file, const std::string& title, const std::vector<std::string>& names) {
     tb::LinePlot plot;
