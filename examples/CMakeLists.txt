@@ -50,7 +50,8 @@ if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_02_body_definition)
   add_test(NAME example.02_body_definition_acceptance
            COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:example_02_body_definition>
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/body -P "${CMAKE_CURRENT_SOURCE_DIR}/02_body_definition/check.cmake")
-  # 25 s in release, 8 min under ASan: the debug and asan test presets leave it out (label).
+  # 3 min in release (Exp. 3(a) runs 20 seeds), far longer under ASan: the debug and asan test
+  # presets leave it out (label).
   set_tests_properties(example.02_body_definition_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 900)
 endif()
 
