@@ -99,6 +99,43 @@ TEST(BodyDefinition, StoresNothingWhenOnlyAnUncorrelatedObjectMoves) {
   EXPECT_TRUE(body.memory().empty());
 }
 
+// Table IV's case: the arm moves (rectangular speed profile) while the person moves the ball
+// beside it at speeds of their own. Both are salient, both are tracked regions; only the arm's
+// speed correlates with V_a, so every record must be the arm. The run must show the ball
+// moving in view on many frames, or the test would not test anything.
+TEST(BodyDefinition, StoresOnlyTheArmWhileAnUncorrelatedBallMovesBesideIt) {
+  for (const std::uint64_t seed : {5U, 6U, 7U}) {
+    tb::DeterministicClock clock;
+    tb::ArmWorld::Params wp;
+    wp.seed = seed;
+    wp.distractor = tb::ArmWorld::Distractor::random;
+    tb::ArmWorld world(clock, wp);
+    sm::BodyDefinition body(params_for_world());
+    DriveResult run;
+    int ball_moving_in_view = 0;
+    cv::Mat previous_ball;
+    for (int i = 1; i <= 30 * 30; ++i) {
+      const double t = i / 30.0;
+      const double s = std::fmod(t, 2.0) < 1.0 ? 0.8 : -0.8;
+      world.arm().command_velocities(vec({std::fmod(t, 4.0) < 2.0 ? s : 0.0, 0.0, 0.0}));
+      clock.sleep_until(t);
+      const auto frame = world.camera().grab();
+      const sm::BodyObservation& o = body.observe(frame->image, frame->stamp, world.head().positions(), world.arm().positions());
+      const cv::Mat& ball = world.distractor_mask();
+      if (!previous_ball.empty() && cv::countNonZero(ball) > 400 && cv::countNonZero(ball != previous_ball) > 50) ++ball_moving_in_view;
+      ball.copyTo(previous_ball);
+      if (o.stored) {
+        ++run.stored;
+        const int blob = cv::countNonZero(o.blob_mask);
+        run.body += 2 * cv::countNonZero(o.blob_mask & world.body_mask()) >= blob;
+      }
+    }
+    EXPECT_GT(ball_moving_in_view, 200) << "seed " << seed << ": the ball must move in view";
+    EXPECT_GE(run.stored, 5) << "seed " << seed;
+    EXPECT_EQ(run.body, run.stored) << "seed " << seed << ": every record must be mostly arm in the ground truth";
+  }
+}
+
 // A bright square on a plain wall moves right with a speed profile that leads the arm's by
 // a phase φ. With the paper's single centre of mass (use_regions = false) the loop's C(t) must
 // match the naive two-pass Pearson correlation of the analytic interval speeds over the last
