@@ -1,5 +1,6 @@
 # Runs 03_object_observation and checks its result lines: area(3) > area(2) > area(1) and
-# max_centering_error_px <= 3 for every method (001 §IV-A, Fig. 9).
+# max_centering_error_px <= 3 for every method (001 §IV-A, Fig. 9), and centring within 3 px
+# for every method also with sensing and model error (1 px σ image noise, 2 % long links).
 file(MAKE_DIRECTORY "${OUT}")
 execute_process(COMMAND "${EXAMPLE}" --out "${OUT}" OUTPUT_VARIABLE output RESULT_VARIABLE result)
 if(NOT result EQUAL 0)
@@ -14,7 +15,16 @@ foreach(method 1 2 3)
     message(FATAL_ERROR "method ${method}: centring error ${CMAKE_MATCH_2} px > 3 px")
   endif()
 endforeach()
+foreach(method 1 2 3)
+  if(NOT output MATCHES "result errors=uv_noise_1px_links_2pct method=${method} [^\n]*max_centering_error_px=([0-9.]+) median_centering_error_px=([0-9.]+)")
+    message(FATAL_ERROR "no result line with errors for method ${method}:\n${output}")
+  endif()
+  if(CMAKE_MATCH_1 GREATER 3)
+    message(FATAL_ERROR "method ${method} with sensing and model error: centring error ${CMAKE_MATCH_1} px > 3 px")
+  endif()
+  string(APPEND noisy " ${CMAKE_MATCH_1}/${CMAKE_MATCH_2}")
+endforeach()
 if(NOT (area3 GREATER area2 AND area2 GREATER area1))
   message(FATAL_ERROR "view areas not ordered 3 > 2 > 1: ${area1} ${area2} ${area3}")
 endif()
-message(STATUS "Fig. 9 areas: ${area1} < ${area2} < ${area3} deg^2")
+message(STATUS "Fig. 9 areas: ${area1} < ${area2} < ${area3} deg^2; with errors, max/median centring px:${noisy}")

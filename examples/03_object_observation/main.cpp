@@ -12,6 +12,11 @@
 //   method 1: no joint-limit avoidance, rotation about the camera ray held fixed (6 rows);
 //   method 2: joint-limit avoidance (eq. 9), rotation about the ray held fixed;
 //   method 3: joint-limit avoidance, rotation about the ray free (controller 11, 5 rows).
+// Each method runs again with sensing and model error — the ball's image position seen with
+// 1 px σ Gaussian noise per axis, and the controller's kinematics (J, ball position) with
+// links 2 % long — and prints
+//   result errors=uv_noise_1px_links_2pct method=<m> area_deg2=<a> max_centering_error_px=<e> median_centering_error_px=<e>
+// (the centring error is the true image position's distance to the goal).
 //
 //   03_object_observation [--out DIR] [--gain K] [--reversals N]
 //     writes DIR/servo_fig9a_view_sphere.png and DIR/servo_fig9b_azimuth_elevation.png;
@@ -28,6 +33,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -50,6 +56,12 @@ struct Setup {
   double singular_sigma = 0.02;  // smallest singular value of the task matrix that stops the motion
   double cornered_time = 1.0;    // a stop this soon after a reversal: the slow rotation is exhausted
   double gain = 0.3;             // joint-limit avoidance gain of methods 2 and 3, rad/s
+  // Sensing and model error (0 and 1: none): Gaussian noise on the ball's image position the
+  // controller sees, px (σ, per axis, every step); the link-length scale of the kinematics
+  // the controller is given (its J and ball position; the world moves the true arm).
+  double uv_noise_px = 0.0;
+  double model_link_scale = 1.0;
+  std::uint64_t noise_seed = 1;
 };
 
 struct Method {
@@ -63,6 +75,7 @@ struct Method {
 struct Run {
   std::vector<servo::ViewAngles> path;  // direction of view at every rotation step
   double max_centering_error_px = 0.0;
+  std::vector<double> centering_errors_px;  // true |uv − goal| at every rotation step
   int reversals = 0;
   double duration_s = 0.0;
 };
@@ -87,7 +100,9 @@ bool into_limit(const Eigen::VectorXd& q, const Eigen::VectorXd& dq, const Eigen
 }
 
 Run run_method(const Method& method, const Setup& s) {
-  const sm::testbed::Arm7 arm;
+  const sm::testbed::Arm7 arm, model(s.model_link_scale);
+  std::mt19937_64 rng(s.noise_seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
   const Eigen::VectorXd lo = arm.lower_limits(), hi = arm.upper_limits();
   sm::testbed::SimulatedJoints joints(arm.home(), lo, hi);
   servo::ViewController controller(params_of(method), lo, hi);
@@ -99,11 +114,12 @@ Run run_method(const Method& method, const Setup& s) {
 
   auto step = [&](const servo::ViewGoal& g) -> const servo::ViewCommand& {
     const Eigen::VectorXd q = joints.positions();
-    const Eigen::Matrix<double, 6, Eigen::Dynamic> J = arm.jacobian(q);
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> J = model.jacobian(q);
     servo::ViewObservation o;
     o.A = camera.calibration();
-    o.p = arm.position(q);
-    o.uv = *camera.project(o.p);
+    o.p = model.position(q);
+    o.uv = *camera.project(arm.position(q));
+    if (s.uv_noise_px > 0.0) o.uv += s.uv_noise_px * Eigen::Vector2d(noise(rng), noise(rng));
     o.size = *arm.ball_image_size(q);
     return controller.step(o, g, J.topRows<3>(), J.bottomRows<3>(), q);
   };
@@ -153,6 +169,7 @@ Run run_method(const Method& method, const Setup& s) {
     run.path.push_back(a);
     const Eigen::Vector2d uv = *camera.project(arm.position(q_next));
     run.max_centering_error_px = std::max(run.max_centering_error_px, (uv - goal.uv).norm());
+    run.centering_errors_px.push_back((uv - goal.uv).norm());
     run.duration_s = t + s.dt;
   }
   return run;
@@ -317,6 +334,20 @@ int main(int argc, char** argv) {
     std::printf("method %d: %zu steps, %.1f s of rotation, %d reversals\n", m.id, r.path.size(), r.duration_s, r.reversals);
     std::printf("result method=%d azimuth_range_deg=%.1f elevation_range_deg=%.1f area_deg2=%.0f max_centering_error_px=%.2f\n",
                 m.id, az_hi - az_lo, el_hi - el_lo, covered_area_deg2(points), r.max_centering_error_px);
+  }
+
+  // The same runs with sensing and model error: the ball's image position with 1 px σ noise
+  // and links 2 % long in the controller's kinematics.
+  Setup noisy = setup;
+  noisy.uv_noise_px = 1.0;
+  noisy.model_link_scale = 1.02;
+  for (const Method& m : methods) {
+    Run r = run_method(m, noisy);
+    std::vector<double>& e = r.centering_errors_px;
+    std::sort(e.begin(), e.end());
+    const double median_px = e.empty() ? 0.0 : 0.5 * (e[(e.size() - 1) / 2] + e[e.size() / 2]);
+    std::printf("result errors=uv_noise_1px_links_2pct method=%d area_deg2=%.0f max_centering_error_px=%.2f median_centering_error_px=%.2f\n",
+                m.id, covered_area_deg2(azimuth_elevation_deg(r)), r.max_centering_error_px, median_px);
   }
 
   const std::filesystem::path sphere = out / "servo_fig9a_view_sphere.png";

@@ -73,6 +73,27 @@ TEST(Arm7, HasAnArmLikeGeometry) {
   }
 }
 
+// The model-error arm: every length scaled, since the base is at the shoulder every point
+// of the skeleton scales with it; the Jacobian's position rows scale, its rotation rows do
+// not; limits and camera are the true arm's.
+TEST(Arm7, LinkScaleScalesEveryLength) {
+  const tb::Arm7 arm, longer(1.02);
+  std::mt19937_64 rng(62);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = random_q(arm, rng);
+    const auto a = arm.skeleton(q), b = longer.skeleton(q);
+    for (int k = 0; k < 4; ++k) EXPECT_LE((b[k] - 1.02 * a[k]).norm(), 1e-12) << "trial " << trial << " point " << k;
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> J = arm.jacobian(q), J_long = longer.jacobian(q);
+    EXPECT_LE((J_long.topRows<3>() - 1.02 * J.topRows<3>()).norm(), 1e-12);
+    EXPECT_LE((J_long.bottomRows<3>() - J.bottomRows<3>()).norm(), 1e-12);
+    EXPECT_LE((longer.pose(q).linear() - arm.pose(q).linear()).norm(), 1e-12);
+  }
+  EXPECT_EQ(longer.lower_limits(), arm.lower_limits());
+  EXPECT_EQ(longer.camera().calibration(), arm.camera().calibration());
+  SM_EXPECT_INVALID(tb::Arm7(0.4), "Arm7", "link_scale", "[0.5, 2]");
+  SM_EXPECT_INVALID(tb::Arm7(std::nan("")), "Arm7", "link_scale", "");
+}
+
 TEST(Arm7, CameraSeesTheBallAtHomeAndMatchesItsCalibration) {
   const tb::Arm7 arm;
   const tb::PinholeCamera& cam = arm.camera();

@@ -86,14 +86,15 @@ PinholeCamera PinholeCamera::look_at(const Eigen::Vector3d& eye, const Eigen::Ve
   return camera;
 }
 
-Arm7::Arm7() : ball_radius_(0.04) {
-  const double h = kPi / 2;
+Arm7::Arm7(double link_scale) : ball_radius_(0.04) {
+  check::in_range(link_scale, 0.5, 2.0, "Arm7", "link_scale");
+  const double h = kPi / 2, l = link_scale;
   //        a    alpha   d     offset  q_min        q_max
   dh_[0] = {0.0, -h, 0.0, 0.0, -40 * kDeg, 140 * kDeg};  // shoulder flexion
   dh_[1] = {0.0, h, 0.0, -h, -15 * kDeg, 110 * kDeg};    // shoulder abduction
-  dh_[2] = {0.0, -h, 0.30, -h, -80 * kDeg, 80 * kDeg};   // humeral rotation, upper arm 0.30 m
+  dh_[2] = {0.0, -h, 0.30 * l, -h, -80 * kDeg, 80 * kDeg};   // humeral rotation, upper arm 0.30 m
   dh_[3] = {0.0, h, 0.0, 0.0, 5 * kDeg, 145 * kDeg};     // elbow flexion
-  dh_[4] = {0.0, -h, 0.27, -h, -85 * kDeg, 85 * kDeg};   // forearm pronation, forearm 0.27 m
+  dh_[4] = {0.0, -h, 0.27 * l, -h, -85 * kDeg, 85 * kDeg};   // forearm pronation, forearm 0.27 m
   dh_[5] = {0.0, h, 0.0, -h, -70 * kDeg, 70 * kDeg};     // wrist flexion
   dh_[6] = {0.0, 0.0, 0.0, 0.0, -30 * kDeg, 20 * kDeg};  // wrist deviation
 
@@ -108,7 +109,7 @@ Arm7::Arm7() : ball_radius_(0.04) {
 
   // Ball centre: 0.12 m along the hand, 0.05 m off the palm (palm normal = −z of the hand).
   hand_T_ball_ = Eigen::Isometry3d::Identity();
-  hand_T_ball_.translation() = Eigen::Vector3d(0.12, 0.0, -0.05);
+  hand_T_ball_.translation() = l * Eigen::Vector3d(0.12, 0.0, -0.05);
 
   camera_ = PinholeCamera::look_at(Eigen::Vector3d(0.05, 0.17, 0.35), Eigen::Vector3d(0.40, 0.02, -0.02),
                                    Eigen::Vector3d::UnitZ(), 500.0, cv::Size(640, 480));

@@ -73,7 +73,12 @@ struct PinholeCamera {
 /// [z_i × (p − o_i); z_i] for joint axis z_i through o_i, all in the base frame.
 class Arm7 final : public robot::ArmKinematics {
  public:
-  Arm7();
+  Arm7() : Arm7(1.0) {}
+  /// The same arm with every length (upper arm, forearm, the ball's offset from the wrist)
+  /// multiplied by link_scale: the kinematics a controller is given with a model error
+  /// (e.g. 1.02 for 2 % long links); limits, ball radius and camera unchanged.
+  /// \throws InvalidArgument unless link_scale is in [0.5, 2].
+  explicit Arm7(double link_scale);
 
   [[nodiscard]] Eigen::Index dof() const override { return 7; }
 
