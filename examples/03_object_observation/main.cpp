@@ -8,7 +8,8 @@
 // task's smallest singular value falls below 0.02) stops the motion, until the fast rotation
 // has been reversed N times (default 8, four back-and-forth sweeps). The direction of view
 // (azimuth, elevation of §IV-A) is recorded at every step; the covered area is that of the
-// convex hull of the visited (azimuth, elevation) points.
+// convex hull of the visited (azimuth, elevation) points, and the range of rotatory motion
+// of §IV-A is the widest sweep: the elevation covered between two reversals.
 //   method 1: no joint-limit avoidance, rotation about the camera ray held fixed (6 rows);
 //   method 2: joint-limit avoidance (eq. 9), rotation about the ray held fixed;
 //   method 3: joint-limit avoidance, rotation about the ray free (controller 11, 5 rows).
@@ -76,6 +77,7 @@ struct Run {
   std::vector<servo::ViewAngles> path;  // direction of view at every rotation step
   double max_centering_error_px = 0.0;
   std::vector<double> centering_errors_px;  // true |uv − goal| at every rotation step
+  std::vector<std::size_t> sweep_starts;    // path index at each reversal of the fast rotation
   int reversals = 0;
   double duration_s = 0.0;
 };
@@ -154,6 +156,7 @@ Run run_method(const Method& method, const Setup& s) {
       }
       fast = -fast;
       last_reversal = t;
+      run.sweep_starts.push_back(run.path.size());
       if (++run.reversals >= s.reversals) break;
       continue;  // recompute with the new rates before moving
     }
@@ -182,6 +185,28 @@ std::vector<cv::Point2f> azimuth_elevation_deg(const Run& run) {
     points.emplace_back(static_cast<float>(a.azimuth * kDeg), static_cast<float>(a.elevation * kDeg));
   }
   return points;
+}
+
+// 001 §IV-A's range of rotatory motion: "the robot moved the object about the first axis until
+// it came to the end of its workspace; then it changed the direction of rotation". A sweep is
+// the path between two reversals (the first starts at the placed pose, the last ends with the
+// run); its range is the extent of the fast rotation's angle (elevation) over it, deg.
+// Returns the widest and the median sweep (sweeps without a step are skipped).
+std::pair<double, double> sweep_ranges_deg(const Run& run) {
+  std::vector<double> ranges;
+  std::size_t begin = 0;
+  for (std::size_t k = 0; k <= run.sweep_starts.size(); ++k) {
+    const std::size_t end = k < run.sweep_starts.size() ? run.sweep_starts[k] : run.path.size();
+    if (end > begin) {
+      const auto [lo, hi] = std::minmax_element(run.path.begin() + static_cast<long>(begin), run.path.begin() + static_cast<long>(end),
+                                                [](const servo::ViewAngles& a, const servo::ViewAngles& b) { return a.elevation < b.elevation; });
+      ranges.push_back((hi->elevation - lo->elevation) * kDeg);
+    }
+    begin = std::max(begin, end);
+  }
+  if (ranges.empty()) return {0.0, 0.0};
+  std::sort(ranges.begin(), ranges.end());
+  return {ranges.back(), 0.5 * (ranges[(ranges.size() - 1) / 2] + ranges[ranges.size() / 2])};
 }
 
 // Area of the convex hull of the visited (azimuth, elevation) points, deg².
@@ -332,8 +357,10 @@ int main(int argc, char** argv) {
       el_hi = std::max(el_hi, p.y);
     }
     std::printf("method %d: %zu steps, %.1f s of rotation, %d reversals\n", m.id, r.path.size(), r.duration_s, r.reversals);
-    std::printf("result method=%d azimuth_range_deg=%.1f elevation_range_deg=%.1f area_deg2=%.0f max_centering_error_px=%.2f\n",
-                m.id, az_hi - az_lo, el_hi - el_lo, covered_area_deg2(points), r.max_centering_error_px);
+    const auto [widest, median_sweep] = sweep_ranges_deg(r);
+    std::printf("result method=%d azimuth_range_deg=%.1f elevation_range_deg=%.1f area_deg2=%.0f max_centering_error_px=%.2f "
+                "widest_sweep_deg=%.1f median_sweep_deg=%.1f\n",
+                m.id, az_hi - az_lo, el_hi - el_lo, covered_area_deg2(points), r.max_centering_error_px, widest, median_sweep);
   }
 
   // The same runs with sensing and model error: the ball's image position with 1 px σ noise
