@@ -174,9 +174,15 @@ void fuzz_motion_field(fz::Input& in) {
                      std::abs(P.norm() - 1.0) <= 1e-9;
   fz::require(ok == valid, "motion_field throws exactly on non-finite input, R <= 0 or a non-unit ray");
   if (!ok || fz::max_abs(T) > 1e100 || fz::max_abs(Omega) > 1e100 || R < 1e-100) return;
-  const double scale = T.norm() * (T.norm() / R + Omega.norm());
+  // (stableNorm: a T of 1e-173 has a squared norm below double's range.)
+  const double t = T.stableNorm(), omega = Omega.stableNorm();
+  const double scale = t * (t / R + omega);
   fz::require(std::abs(T.dot(P.cross(U + Omega.cross(P)))) <= 1e-9 * (1e-300 + scale), "eq. (5) holds on eq. (4)");
-  fz::require(std::abs(U.dot(P)) <= 1e-9 * (1e-300 + U.norm() + T.norm() / R + Omega.norm()), "U is tangent to the sphere");
+  // U · P = (T · P)(|P|² − 1) / R exactly: a ray accepted at |P| = 1 ± 1e-9 leaves U off the
+  // tangent plane by up to 2e-9 |T| / R, which is eq. (4) itself, not rounding.
+  const double off_tangent = T.dot(P) * (P.squaredNorm() - 1.0) / R;
+  fz::require(std::abs(U.dot(P) - off_tangent) <= 1e-9 * (1e-300 + U.stableNorm() + t / R + omega),
+              "U is tangent to the sphere (up to eq. 4's (T · P)(|P|² − 1) / R)");
 }
 
 }  // namespace

@@ -124,10 +124,15 @@ void fuzz_solver(fz::Input& in) {
         if (pinv(r, c) != 0.0) pinv_min = std::min(pinv_min, std::abs(pinv(r, c)));
       }
     }
-    fz::require(gap <= 1e-9 * magnitude + 1e-300 || jmax > 1e150 || jmax < 1e-150 || magnitude < 1e-250 || !(magnitude < 1e300) ||
-                    pinv_min < 1e-290,
+    // Componentwise (|J^#| |e|) where the formed J^# has no cancellation; otherwise the SVD's
+    // normwise bound, ε-sized relative to |J^#| |e|: a J^# whose entries cancel to exactly 0
+    // (a rank-1 J = a bᵀ with zeros in a) can meet an e of 1e200 in those columns, and the
+    // solver's V (f Uᵀ e) then carries rounding of ε |e| / σ that the formed product lacks.
+    const double normwise = 1e-12 * (pinv.stableNorm() * e.stableNorm() + (z.size() ? z.stableNorm() : 0.0));
+    fz::require(gap <= 1e-9 * magnitude + 1e-300 || gap <= normwise || jmax > 1e150 || jmax < 1e-150 || magnitude < 1e-250 ||
+                    !(magnitude < 1e300) || pinv_min < 1e-290,
                 "dq = J# e + P z (eq. 7, 11)",
-                "gap " + fz::text(gap) + ", magnitude " + fz::text(magnitude) + ", |J| " + std::to_string(jmax) +
+                "gap " + fz::text(gap) + ", magnitude " + fz::text(magnitude) + ", normwise " + fz::text(normwise) + ", |J| " + std::to_string(jmax) +
                     ", |e| " + std::to_string(fz::max_abs(e)) + ", |z| " + std::to_string(fz::max_abs(z)));
     // An undamped, well-conditioned, full-row-rank task is met exactly.
     const auto moderate = [](double v) { return v == 0.0 || (v > 1e-100 && v < 1e100); };  // no under/overflow of J^# e
