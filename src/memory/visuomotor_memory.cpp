@@ -145,8 +145,9 @@ Eigen::VectorXd read_vector(const cv::FileNode& node, const std::string& name) {
     check::fail(kLoad, name, "must be a 1xn CV_64F matrix",
                 std::to_string(m.rows) + "x" + std::to_string(m.cols) + " " + cv::typeToString(m.type()));
   }
-  Eigen::VectorXd v(m.cols);
-  for (int i = 0; i < m.cols; ++i) v[i] = m.at<double>(0, i);
+  // A 0 x n matrix is empty but keeps its n columns: no element to read.
+  Eigen::VectorXd v(m.empty() ? 0 : m.cols);
+  for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = m.at<double>(0, static_cast<int>(i));
   return v;
 }
 

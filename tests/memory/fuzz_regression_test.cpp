@@ -169,3 +169,31 @@ TEST(FuzzRegression, MemoryLoadOfAFileWithANulByte) {
                     "offset 14");
   std::remove(path.c_str());
 }
+
+// fuzz_memory_load_json (stop 20, 10^6-run sweep): an arm posture written as a 0 x 3 matrix.
+// cv::Mat calls it empty but keeps cols = 3, and read_vector read three elements of it
+// (UBSan: reference binding to a null pointer; a release build reads through a null data
+// pointer). It is now a vector of no elements, and the record (the fuzzer's, cut short after
+// arm_posture) is rejected with a message instead.
+TEST(FuzzRegression, MemoryLoadOfAZeroRowPosture) {
+  const std::string path = ::testing::TempDir() + "sensorimotor_zero_row_posture.json";
+  std::ofstream(path, std::ios::binary) << R"({
+    "format": "sensorimotor.VisuomotorMemory",
+    "version": 1,
+    "capacity": 4,
+    "head_joints": 2,
+    "arm_joints": 3,
+    "records": [
+        {
+            "salient_point": [ 1.2500000000000000e+01, 7.2500000000000000e+00 ],
+            "salient_speed": 31.0,
+            "crop_offset": [ -1, -1 ],
+            "head_posture": { "type_id": "opencv-matrix", "rows": 1, "cols": 2, "dt": "d", "data": [ 0.0, -0.2 ] },
+            "arm_posture": { "type_id": "opencv-matrix", "rows": 0, "cols": 3, "dt": "d", "data": [ ] }
+        }
+    ]
+}
+)";
+  SM_EXPECT_INVALID((void)sm::VisuomotorMemory::load(path), "VisuomotorMemory::load", "records[0]", "");
+  std::remove(path.c_str());
+}
