@@ -387,12 +387,12 @@ int main(int argc, char** argv) {
   // Fig. 17 as a test: do 25 % and 50 % attraction fill faster than 0 %? (An unfilled trial
   // counts at max_duration, slower than any that filled: the rank test handles it as a tie.)
   for (const char* home : {"edge", "mid"}) {
-    if (fill_times[std::string("exp3a_") + (std::string(home) == "mid" ? "mid_" : "") + "attraction_0"].empty()) continue;
-    if (!wanted("exp3a_mann_whitney") && !wanted("exp3a_attraction_")) break;
-    const std::string prefix = std::string("exp3a_") + (std::string(home) == "mid" ? "mid_" : "") + "attraction_";
+    const std::string prefix = std::string(home) == "mid" ? "exp3a_mid_attraction_" : "exp3a_attraction_";
+    const auto t0 = fill_times.find(prefix + "0"), t25 = fill_times.find(prefix + "25"), t50 = fill_times.find(prefix + "50");
+    if (t0 == fill_times.end() || t25 == fill_times.end() || t50 == fill_times.end()) continue;  // not run (--only)
     std::printf("result experiment=exp3a_mann_whitney home=%s seeds=%ld-%ld p_25_vs_0=%.4f p_50_vs_0=%.4f\n", home,
-                seeds_3a.first, seeds_3a.last, tb::mann_whitney_less(fill_times[prefix + "25"], fill_times[prefix + "0"]),
-                tb::mann_whitney_less(fill_times[prefix + "50"], fill_times[prefix + "0"]));
+                seeds_3a.first, seeds_3a.last, tb::mann_whitney_less(t25->second, t0->second),
+                tb::mann_whitney_less(t50->second, t0->second));
   }
 
   // Exp. 3(b): a memory of 100 records per seed, 40 commands each.

@@ -187,6 +187,13 @@ std::vector<cv::Point2f> azimuth_elevation_deg(const Run& run) {
   return points;
 }
 
+// Median of v (mean of the middle two for an even count), 0 for none.
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
+}
+
 // 001 §IV-A's range of rotatory motion: "the robot moved the object about the first axis until
 // it came to the end of its workspace; then it changed the direction of rotation". A sweep is
 // the path between two reversals (the first starts at the placed pose, the last ends with the
@@ -205,8 +212,7 @@ std::pair<double, double> sweep_ranges_deg(const Run& run) {
     begin = std::max(begin, end);
   }
   if (ranges.empty()) return {0.0, 0.0};
-  std::sort(ranges.begin(), ranges.end());
-  return {ranges.back(), 0.5 * (ranges[(ranges.size() - 1) / 2] + ranges[ranges.size() / 2])};
+  return {*std::max_element(ranges.begin(), ranges.end()), median(ranges)};
 }
 
 // Area of the convex hull of the visited (azimuth, elevation) points, deg².
@@ -369,10 +375,8 @@ int main(int argc, char** argv) {
   noisy.uv_noise_px = 1.0;
   noisy.model_link_scale = 1.02;
   for (const Method& m : methods) {
-    Run r = run_method(m, noisy);
-    std::vector<double>& e = r.centering_errors_px;
-    std::sort(e.begin(), e.end());
-    const double median_px = e.empty() ? 0.0 : 0.5 * (e[(e.size() - 1) / 2] + e[e.size() / 2]);
+    const Run r = run_method(m, noisy);
+    const double median_px = median(r.centering_errors_px);
     std::printf("result errors=uv_noise_1px_links_2pct method=%d area_deg2=%.0f max_centering_error_px=%.2f median_centering_error_px=%.2f\n",
                 m.id, covered_area_deg2(azimuth_elevation_deg(r)), r.max_centering_error_px, median_px);
   }

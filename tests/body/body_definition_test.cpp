@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <type_traits>
 #include <vector>
@@ -32,8 +33,9 @@ struct DriveResult {
   int frames = 0, stored = 0, body = 0, head_moving = 0;
 };
 
+// on_frame, if given, sees the world after each frame's observe().
 DriveResult drive(tb::ArmWorld& world, tb::DeterministicClock& clock, sm::BodyDefinition& body, double seconds, double arm_speed,
-          double head_speed) {
+          double head_speed, const std::function<void(const tb::ArmWorld&)>& on_frame = {}) {
   DriveResult run;
   for (int i = 1; i <= static_cast<int>(seconds * 30); ++i) {
     const double t = i / 30.0;
@@ -44,6 +46,7 @@ DriveResult drive(tb::ArmWorld& world, tb::DeterministicClock& clock, sm::BodyDe
     const auto frame = world.camera().grab();
     const sm::BodyObservation& o = body.observe(frame->image, frame->stamp, world.head().positions(), world.arm().positions());
     ++run.frames;
+    if (on_frame) on_frame(world);
     run.head_moving += o.sampled && o.head_moving;
     if (o.stored) {
       ++run.stored;
@@ -111,25 +114,13 @@ TEST(BodyDefinition, StoresOnlyTheArmWhileAnUncorrelatedBallMovesBesideIt) {
     wp.distractor = tb::ArmWorld::Distractor::random;
     tb::ArmWorld world(clock, wp);
     sm::BodyDefinition body(params_for_world());
-    DriveResult run;
     int ball_moving_in_view = 0;
     cv::Mat previous_ball;
-    for (int i = 1; i <= 30 * 30; ++i) {
-      const double t = i / 30.0;
-      const double s = std::fmod(t, 2.0) < 1.0 ? 0.8 : -0.8;
-      world.arm().command_velocities(vec({std::fmod(t, 4.0) < 2.0 ? s : 0.0, 0.0, 0.0}));
-      clock.sleep_until(t);
-      const auto frame = world.camera().grab();
-      const sm::BodyObservation& o = body.observe(frame->image, frame->stamp, world.head().positions(), world.arm().positions());
-      const cv::Mat& ball = world.distractor_mask();
+    const DriveResult run = drive(world, clock, body, 30.0, 0.8, 0.0, [&](const tb::ArmWorld& w) {
+      const cv::Mat& ball = w.distractor_mask();
       if (!previous_ball.empty() && cv::countNonZero(ball) > 400 && cv::countNonZero(ball != previous_ball) > 50) ++ball_moving_in_view;
       ball.copyTo(previous_ball);
-      if (o.stored) {
-        ++run.stored;
-        const int blob = cv::countNonZero(o.blob_mask);
-        run.body += 2 * cv::countNonZero(o.blob_mask & world.body_mask()) >= blob;
-      }
-    }
+    });
     EXPECT_GT(ball_moving_in_view, 200) << "seed " << seed << ": the ball must move in view";
     EXPECT_GE(run.stored, 5) << "seed " << seed;
     EXPECT_EQ(run.body, run.stored) << "seed " << seed << ": every record must be mostly arm in the ground truth";
