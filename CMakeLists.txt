@@ -54,7 +54,7 @@ sensorimotor_add_module(observe SOURCES src/observe/object_observer.cpp DEPENDS 
 sensorimotor_add_module(bayes SOURCES src/bayes/persistence.cpp DEPENDS core)
 sensorimotor_add_module(egomotion DEPENDS core)
 sensorimotor_add_module(vocabulary DEPENDS core)
-sensorimotor_add_module(topomap DEPENDS core)
+sensorimotor_add_module(topomap SOURCES src/topomap/topological_map.cpp DEPENDS core)
 
 # Loops: compose modules and talk to the robot only through the robot interfaces.
 sensorimotor_add_module(body SOURCES src/body/body_definition.cpp src/body/motor_pattern.cpp src/body/body_explorer.cpp

@@ -60,6 +60,12 @@ sensorimotor_add_fuzzer(flow_tracker SOURCE flow_tracker.cpp LIBS sensorimotor::
 sensorimotor_add_fuzzer(vocabulary_learn SOURCE vocabulary_learn.cpp LIBS sensorimotor::vocabulary)
 sensorimotor_add_fuzzer(vocabulary_load SOURCE vocabulary_load.cpp LIBS sensorimotor::vocabulary)
 sensorimotor_add_fuzzer(topomap_graph SOURCE topomap_graph.cpp LIBS sensorimotor::topomap)
+# TopologicalMap::load on fuzzed files, once per cv::FileStorage format (each its own corpus).
+foreach(format IN ITEMS yml json xml)
+  sensorimotor_add_fuzzer(topomap_load_${format} SOURCE topomap_load.cpp LIBS sensorimotor::topomap
+                          DEFINITIONS SENSORIMOTOR_FUZZ_EXTENSION=".${format}")
+endforeach()
+sensorimotor_add_fuzzer(map_builder SOURCE map_builder.cpp LIBS sensorimotor::topomap)
 sensorimotor_add_fuzzer(bayes_blob_features SOURCE bayes_blob_features.cpp LIBS sensorimotor::bayes)
 sensorimotor_add_fuzzer(bayes_net SOURCE bayes_net.cpp LIBS sensorimotor::bayes)
 sensorimotor_add_fuzzer(bayes_load SOURCE bayes_load.cpp LIBS sensorimotor::bayes)

@@ -27,6 +27,8 @@
 #include <typeinfo>
 #include <vector>
 
+#include <unistd.h>
+
 namespace sensorimotor::fuzz {
 
 // Prints the violated contract and aborts (libFuzzer reports a crash and saves the input).
@@ -463,6 +465,22 @@ class Scene {
     if (std::memcmp(a.ptr(y), b.ptr(y), row_bytes) != 0) return false;
   }
   return true;
+}
+
+// A scratch file of this process for a loader target: $TMPDIR (or /tmp) /
+// sensorimotor_fuzz_<target>_<pid>_<tag><extension> (the extension picks cv::FileStorage's parser).
+[[nodiscard]] inline std::string scratch_path(const char* target, const char* tag, const char* extension) {
+  const char* dir = std::getenv("TMPDIR");
+  return std::string(dir != nullptr && *dir != '\0' ? dir : "/tmp") + "/sensorimotor_fuzz_" + target + "_" +
+         std::to_string(getpid()) + "_" + tag + extension;
+}
+
+// Writes the fuzzer's bytes to `path` (a loader target's input file).
+inline void write_input(const std::string& path, const std::uint8_t* data, std::size_t size) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  require(f != nullptr, "the fuzzer's scratch file can be written");
+  if (size > 0) require(std::fwrite(data, 1, size, f) == size, "the fuzzer's scratch file can be written");
+  std::fclose(f);
 }
 
 // Deep copy with contiguous rows (cv::Mat::clone of a view).

@@ -36,15 +36,35 @@ class TopologicalMap {
  public:
   static constexpr int max_nodes = 100000;
   static constexpr int max_words = 1 << 20;
+  static constexpr int max_side = 4096;  ///< the largest image width or height, px
+  /// Version written by save() and required by load().
+  static constexpr int format_version = 1;
 
   /// An empty map for CV_8UC1 images of `image_size` (1 to 4096 px a side).
   /// \throws InvalidArgument on another size.
   explicit TopologicalMap(cv::Size image_size) : size_(image_size) {
     constexpr const char* fn = "TopologicalMap";
-    if (size_.width < 1 || size_.height < 1 || size_.width > 4096 || size_.height > 4096) {
+    if (size_.width < 1 || size_.height < 1 || size_.width > max_side || size_.height > max_side) {
       check::fail(fn, "image_size", "must be 1 to 4096 px a side", check::to_text(size_));
     }
   }
+
+  /// Writes the map through cv::FileStorage (format "sensorimotor.TopologicalMap",
+  /// format_version): image_width, image_height, the nodes in id order (id and CV_8UC1 image)
+  /// and the links in links() order (from, to, word, dual as 0/1), so that load() rebuilds
+  /// links() and every out_links() in the same order. The extension picks the format
+  /// (.yml/.yaml, .json, .xml, optionally + .gz).
+  /// \throws InvalidArgument when the file cannot be opened for writing.
+  void save(const std::string& path) const;
+
+  /// Reads a file written by save() (any format_version-1 file) and rebuilds exactly that map.
+  /// \throws InvalidArgument, naming TopologicalMap::load and the field, when the file cannot
+  /// be read, is not a topological map, has another format version, or holds an invalid field:
+  /// a missing or mistyped key, a size outside 1 to 4096, more than max_nodes nodes, a node id
+  /// out of order, an image that is not a CV_8UC1 matrix of the map's size with integer pixels
+  /// in [0, 255], a link with an unknown node, from == to, a word outside [0, 2^20), a dual flag
+  /// other than 0 or 1, or a second link for one ordered pair.
+  [[nodiscard]] static TopologicalMap load(const std::string& path);
 
   [[nodiscard]] cv::Size image_size() const { return size_; }
   [[nodiscard]] int size() const { return static_cast<int>(nodes_.size()); }
