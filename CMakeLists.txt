@@ -61,6 +61,8 @@ sensorimotor_add_module(body SOURCES src/body/body_definition.cpp src/body/motor
                         src/body/view_shift_estimator.cpp
                         DEPENDS core robot saliency logpolar correlation memory motor)
 sensorimotor_add_module(approach SOURCES src/approach/colour_blobs.cpp src/approach/approach_loop.cpp DEPENDS core robot bayes)
+sensorimotor_add_module(navigate SOURCES src/navigate/mapper.cpp src/navigate/navigator.cpp
+                        DEPENDS core robot egomotion vocabulary topomap)
 
 # The testbed (synthetic robot and worlds) serves tests, examples and benchmarks.
 if(SENSORIMOTOR_BUILD_EXAMPLES OR SENSORIMOTOR_BUILD_TESTS OR SENSORIMOTOR_BUILD_BENCHMARKS)

@@ -15,6 +15,7 @@ namespace sensorimotor::topomap {
 /// Detects a valley in a stream of SSD values d_1, d_2, …: with m = min_{i<=t} d_i reached at
 /// t_m, and D = max_{i<=t_m} d_i the highest value before it, the valley is passed at t when
 ///   D − m >= depth                           (a clear-cut minimum: the SSD came down into it)
+///   m <= max_minimum                         (and it came down near the place)
 ///   d_i > m + rise for the last `persistence` samples, all after t_m   (a persistent increase).
 /// The robot has then passed the place; it was closest at t_m. depth and rise are in the SSD's
 /// units (e.g. ssd(), 0 to 1); they must exceed the SSD noise for the rule not to fire early.
@@ -24,10 +25,15 @@ class ValleyDetector {
     double depth = 0.004;   ///< descent into the minimum, >= 0
     double rise = 0.002;    ///< margin above the minimum that counts as an increase, >= 0
     int persistence = 3;    ///< consecutive samples above m + rise, in [1, 1000]
+    /// The deepest minimum that counts, >= 0 (infinity: any). Far from every place the SSD
+    /// saturates and wanders by more than `rise`; this keeps those wanderings from passing
+    /// for a valley.
+    double max_minimum = std::numeric_limits<double>::infinity();
     void validate() const {
       constexpr const char* fn = "ValleyDetector::Params::validate";
       check::non_negative(depth, fn, "depth");
       check::non_negative(rise, fn, "rise");
+      if (!(max_minimum >= 0.0)) check::fail(fn, "max_minimum", "must be >= 0 (or infinity)", check::to_text(max_minimum));
       if (persistence < 1 || persistence > 1000) check::fail(fn, "persistence", "must be in [1, 1000]", std::to_string(persistence));
     }
   };
@@ -53,8 +59,17 @@ class ValleyDetector {
       above_ = 0;
     }
     max_ = std::max(max_, value);
-    if (!passed_ && max_before_min_ - min_ >= p_.depth && above_ >= p_.persistence) passed_ = true;
+    if (!passed_ && max_before_min_ - min_ >= p_.depth && min_ <= p_.max_minimum && above_ >= p_.persistence) passed_ = true;
     return passed_;
+  }
+
+  /// A value known from before the first sample (e.g. the SSD at the place the robot set out
+  /// from): it counts toward D, the highest value before the minimum, but is no minimum itself,
+  /// so a robot that sets out already in the valley still sees it. Call before push().
+  /// \throws InvalidArgument when value is not finite.
+  void prime(double value) {
+    check::finite(value, "ValleyDetector::prime", "value");
+    max_ = std::max(max_, value);
   }
 
   [[nodiscard]] bool passed() const { return passed_; }

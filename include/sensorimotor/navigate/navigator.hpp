@@ -1,0 +1,112 @@
+#pragma once
+/// \file
+/// Navigating the topological map with motor words (003 §4): localise, plan, and run the
+/// route's words one link at a time through the robot's camera and base.
+
+#include <sensorimotor/navigate/map_image.hpp>
+#include <sensorimotor/robot/camera.hpp>
+#include <sensorimotor/robot/mobile_base.hpp>
+#include <sensorimotor/topomap/compass.hpp>
+#include <sensorimotor/topomap/route_follower.hpp>
+#include <sensorimotor/topomap/topological_map.hpp>
+#include <sensorimotor/vocabulary/motor_vocabulary.hpp>
+
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <vector>
+
+namespace sensorimotor::navigate {
+
+/// Parameters of Navigator.
+struct NavigatorParams {
+  MapImageParams image{};                      ///< as the map was built with
+  topomap::RouteFollowerParams follower = default_follower();
+  /// Heading hold (an addition to 003, see PanoramicCompass): on a word with |ω| below
+  /// straight_omega the base turns by −steer_gain · heading_sign · α, α the compass angle of
+  /// the live image to the nearer end of the link. Nothing: words run open-loop, as in 003.
+  std::optional<topomap::PanoramicCompass::Params> compass;
+  double heading_sign = 1.0;     ///< ±1: the robot's heading change (rad, counter-clockwise) per compass radian
+  double steer_gain = 1.0;       ///< 1/s, in [0, 100]
+  double straight_omega = 0.05;  ///< rad/s, >= 0
+  double search_omega = 0.2;     ///< rad/s the base turns in place while lost, finite
+  /// A word with |v_x| + |v_y| < still_speed (m/s) and |ω| < still_omega (rad/s) does not
+  /// move the robot ("stopped"): its link is passed at once, as its ends are one place.
+  double still_speed = 0.01;
+  double still_omega = 0.01;
+  int max_frames = 5000;         ///< frames of one navigate() call, in [1, 10^8]
+  int max_lost_frames = 200;     ///< frames lost in a row that end navigate(), in [1, 10^8]
+  void validate() const;
+  /// The follower's thresholds for MapImageParams' default smoothing (σ = 4 px): the SSD to a
+  /// node is about 0.0005 at 0.3 m and 0.004 at 1 m in an indoor scene.
+  static topomap::RouteFollowerParams default_follower();
+};
+
+/// What navigate() ended with.
+enum class NavigationStatus {
+  arrived,       ///< the goal node was reached
+  unreachable,   ///< no route from the node the robot localised at to the goal
+  lost,          ///< no node within lost_ssd for max_lost_frames frames
+  timeout,       ///< max_frames frames without arriving
+  stream_ended,  ///< the camera's stream ended
+};
+
+/// The outcome of navigate().
+struct NavigationResult {
+  NavigationStatus status = NavigationStatus::stream_ended;
+  int start_node = -1;        ///< where the robot localised first (−1 before any frame)
+  int frames = 0;             ///< frames read
+  int relocalizations = 0;    ///< times the follower was lost and found itself again
+  std::vector<int> reached;   ///< nodes reached, in order, the start node first
+  [[nodiscard]] bool arrived() const { return status == NavigationStatus::arrived; }
+};
+
+/// Runs a motor program on the map (003 §4): the first frame is localised (the node of least
+/// SSD), the route to the goal planned (fewest links), and each link's word w executed as the
+/// base velocity (v, ω) = word_velocities[w] until the RouteFollower sees the SSD to the
+/// link's end pass its valley; a lost robot turns in place at search_omega until it localises
+/// again, and plans anew from there. The base is stopped on return.
+///
+/// Keeps a reference to the map, which must outlive the navigator.
+class Navigator {
+ public:
+  using Params = NavigatorParams;
+
+  /// \throws InvalidArgument on invalid params, no word velocities, a non-finite velocity, or a
+  ///         map whose links use words without a velocity or whose image size is not params.image.size.
+  Navigator(const topomap::TopologicalMap& map, std::vector<robot::PlanarVelocity> word_velocities,
+            const Params& params = Params());
+
+  /// The velocity of each word of `vocabulary`: v = speed · T_y, ω = ω_z of its centroid
+  /// (T_y is the forward part of a unit translation, so a word of pure translation runs at
+  /// `speed` m/s and a turn in place at its learned rate).
+  /// \throws InvalidArgument when speed is not finite or not positive.
+  [[nodiscard]] static std::vector<robot::PlanarVelocity> word_velocities(const vocabulary::MotorVocabulary& vocabulary,
+                                                                          double speed);
+
+  [[nodiscard]] const Params& params() const { return p_; }
+
+  /// Drives the base to node `goal`, reading frames from `camera`.
+  /// \throws InvalidArgument on an unknown goal, or a frame that is empty or of another type.
+  NavigationResult navigate(robot::Camera& camera, robot::MobileBase& base, int goal);
+
+ private:
+  robot::PlanarVelocity command(const topomap::RouteFollower::Step& step, const cv::Mat& image);
+  const topomap::RouteFollower::Step& follow(const cv::Mat& image);
+  std::optional<topomap::CompassReading> compass_reading(const cv::Mat& image, int node);
+  double aligned_ssd(const cv::Mat& image, int node);
+  bool relocalize(const cv::Mat& image, int goal);
+
+  const topomap::TopologicalMap* map_;
+  std::vector<robot::PlanarVelocity> velocities_;
+  Params p_;
+  MapImager imager_;
+  topomap::RouteFollower follower_;
+  std::optional<topomap::PanoramicCompass> compass_;
+  std::vector<cv::Mat> node_strips_;  // the compass strip of each node, computed on first use
+  cv::Mat live_strip_, rotated_;
+  bool live_unwrapped_ = false;  // live_strip_ holds this frame's strip
+  robot::Frame frame_;
+};
+
+}  // namespace sensorimotor::navigate

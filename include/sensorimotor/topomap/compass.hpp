@@ -1,0 +1,165 @@
+#pragma once
+/// \file
+/// A visual compass for omnidirectional images: the rotation about the mirror's axis between two
+/// images of nearby places, from the circular shift that best aligns their panoramic strips.
+
+#include <sensorimotor/core/validate.hpp>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sensorimotor::topomap {
+
+/// The result of PanoramicCompass::rotation().
+struct CompassReading {
+  double angle = 0.0;      ///< α, rad, in [−max_angle, max_angle]
+  double ssd = 0.0;        ///< the aligned strips' mean-removed normalised SSD, in [0, 1]
+  double unshifted_ssd = 0.0;  ///< the same at α = 0
+};
+
+/// The rotation α (rad) of one omnidirectional image relative to another about the centre c of
+/// the mirror ring (not in 003, whose robot runs a link's word open-loop; an addition so that the
+/// navigation loop can hold a link's heading, as visual teach-and-repeat systems do).
+///
+/// Each image is unwrapped into a panoramic strip S(r_i, φ_j) = I(c + r_i (cos φ_j, sin φ_j)),
+/// bilinear, for `rings` radii r_i evenly in [r_min, r_max] and `bins` angles φ_j = 2π j / bins
+/// (image frame: x right, y down, so φ grows clockwise as displayed). A rotation of the scene
+/// about the camera axis is a circular shift of the strip: if live(φ) = ref(φ − α), then
+///   α̂ = argmin_s Σ_ij ((L_{i,j} − R_{i,j−s}) − m_s)²,  s ∈ [−max_shift, max_shift],
+/// m_s the mean difference at shift s (mean removed, as ssd() with remove_mean, for lighting),
+/// refined to sub-bin by the parabola through the least cost and its two neighbours;
+/// α = 2π α̂ / bins. For a camera looking up at a mirror (or down, through one) a robot that
+/// turns counter-clockwise seen from above turns the image one way; which way is the camera's
+/// handedness, so the caller maps α to a heading with its own sign.
+class PanoramicCompass {
+ public:
+  struct Params {
+    cv::Size image_size{166, 166};  ///< CV_8UC1 images it reads
+    cv::Point2d centre{83.0, 83.0};  ///< c, px
+    double r_min = 20.0;             ///< px, > 0
+    double r_max = 80.0;             ///< px, > r_min
+    int rings = 16;                  ///< radii, in [1, 256]
+    int bins = 360;                  ///< angles, in [8, 4096]
+    double max_angle = 0.6;          ///< rad, searched each way, in (0, π]
+    void validate() const {
+      constexpr const char* fn = "PanoramicCompass::Params::validate";
+      if (image_size.width < 1 || image_size.height < 1 || image_size.width > 4096 || image_size.height > 4096) {
+        check::fail(fn, "image_size", "must be 1 to 4096 px a side", check::to_text(image_size));
+      }
+      check::finite(centre.x, fn, "centre.x");
+      check::finite(centre.y, fn, "centre.y");
+      check::positive(r_min, fn, "r_min");
+      check::finite(r_max, fn, "r_max");
+      if (!(r_max > r_min) || r_max > 8192.0) check::fail(fn, "r_max", "must exceed r_min and be at most 8192 px", check::to_text(r_max));
+      check::in_range(rings, 1, 256, fn, "rings");
+      check::in_range(bins, 8, 4096, fn, "bins");
+      check::finite(max_angle, fn, "max_angle");
+      if (!(max_angle > 0.0 && max_angle <= kPi)) check::fail(fn, "max_angle", "must be in (0, pi]", check::to_text(max_angle));
+    }
+  };
+
+  explicit PanoramicCompass(const Params& params) : p_(params) {
+    p_.validate();
+    map_x_.create(p_.rings, p_.bins, CV_32FC1);
+    map_y_.create(p_.rings, p_.bins, CV_32FC1);
+    for (int i = 0; i < p_.rings; ++i) {
+      const double r = p_.rings == 1 ? 0.5 * (p_.r_min + p_.r_max) : p_.r_min + (p_.r_max - p_.r_min) * i / (p_.rings - 1);
+      auto* mx = map_x_.ptr<float>(i);
+      auto* my = map_y_.ptr<float>(i);
+      for (int j = 0; j < p_.bins; ++j) {
+        const double phi = 2.0 * kPi * j / p_.bins;
+        mx[j] = static_cast<float>(p_.centre.x + r * std::cos(phi));
+        my[j] = static_cast<float>(p_.centre.y + r * std::sin(phi));
+      }
+    }
+    max_shift_ = std::max(1, std::min(p_.bins / 2, static_cast<int>(std::floor(p_.max_angle * p_.bins / (2.0 * kPi)))));
+  }
+
+  [[nodiscard]] const Params& params() const { return p_; }
+
+  /// The panoramic strip of `image` (CV_8UC1 of image_size) into `strip` (CV_32FC1, rings ×
+  /// bins, reused when it has that size); samples outside the image read 0.
+  /// \throws InvalidArgument on another type or size.
+  void unwrap(const cv::Mat& image, cv::Mat& strip) {
+    check::image_type_size(image, CV_8UC1, p_.image_size, "PanoramicCompass::unwrap", "image");
+    cv::remap(image, gray_, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    gray_.convertTo(strip, CV_32F);
+  }
+  [[nodiscard]] cv::Mat unwrap(const cv::Mat& image) {
+    cv::Mat strip;
+    unwrap(image, strip);
+    return strip;
+  }
+
+  /// α of `live` relative to `reference`, both strips from unwrap(); nothing when the least cost
+  /// lies at the end of the search range (the rotation is larger than max_angle). Allocates
+/// nothing after the first call.
+  /// \throws InvalidArgument when a strip is not CV_32FC1 rings × bins.
+  [[nodiscard]] std::optional<CompassReading> rotation(const cv::Mat& live, const cv::Mat& reference) {
+    constexpr const char* fn = "PanoramicCompass::rotation";
+    const cv::Size strip(p_.bins, p_.rings);
+    check::image_type_size(live, CV_32FC1, strip, fn, "live");
+    check::image_type_size(reference, CV_32FC1, strip, fn, "reference");
+    const int n = 2 * max_shift_ + 1;
+    cost_.assign(static_cast<std::size_t>(n), 0.0);
+    for (int k = 0; k < n; ++k) cost_[static_cast<std::size_t>(k)] = shifted_cost(live, reference, k - max_shift_);
+    int best = 0;
+    for (int k = 1; k < n; ++k) {
+      if (cost_[static_cast<std::size_t>(k)] < cost_[static_cast<std::size_t>(best)]) best = k;
+    }
+    if (best == 0 || best == n - 1) return std::nullopt;
+    const double c0 = cost_[static_cast<std::size_t>(best - 1)], c1 = cost_[static_cast<std::size_t>(best)],
+                 c2 = cost_[static_cast<std::size_t>(best + 1)];
+    const double curvature = c0 - 2.0 * c1 + c2;
+    const double offset = curvature > 0.0 ? std::clamp(0.5 * (c0 - c2) / curvature, -0.5, 0.5) : 0.0;
+    CompassReading out;
+    out.angle = 2.0 * kPi * (best - max_shift_ + offset) / p_.bins;
+    out.ssd = c1;
+    out.unshifted_ssd = cost_[static_cast<std::size_t>(max_shift_)];
+    return out;
+  }
+
+ private:
+  static constexpr double kPi = 3.14159265358979323846;
+
+  // The mean-removed normalised SSD of live(φ_j) against reference(φ_{j−s}).
+  [[nodiscard]] double shifted_cost(const cv::Mat& live, const cv::Mat& reference, int s) const {
+    const int bins = p_.bins;
+    double sum = 0.0, sum_sq = 0.0;
+    for (int i = 0; i < p_.rings; ++i) {
+      const float* l = live.ptr<float>(i);
+      const float* r = reference.ptr<float>(i);
+      const int split = ((s % bins) + bins) % bins;  // j − s wraps below `split`
+      double row_sum = 0.0, row_sq = 0.0;
+      for (int j = 0; j < split; ++j) {
+        const double d = static_cast<double>(l[j]) - r[j - split + bins];
+        row_sum += d;
+        row_sq += d * d;
+      }
+      for (int j = split; j < bins; ++j) {
+        const double d = static_cast<double>(l[j]) - r[j - split];
+        row_sum += d;
+        row_sq += d * d;
+      }
+      sum += row_sum;
+      sum_sq += row_sq;
+    }
+    const double count = static_cast<double>(p_.rings) * bins;
+    return std::max(0.0, sum_sq - sum * sum / count) / (count * 255.0 * 255.0);
+  }
+
+  Params p_;
+  cv::Mat map_x_, map_y_;
+  int max_shift_ = 1;
+  cv::Mat gray_;              // scratch of unwrap()
+  std::vector<double> cost_;  // scratch of rotation()
+};
+
+}  // namespace sensorimotor::topomap
