@@ -76,3 +76,13 @@ if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_05_humanoid_approach)
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/approach -P "${CMAKE_CURRENT_SOURCE_DIR}/05_humanoid_approach/check.cmake")
   set_tests_properties(example.05_humanoid_approach_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 900)
 endif()
+
+# What 07 reproduces of 003 §3-4 (Table 2's vocabulary and duals, the map, every route ending
+# with a status) as a test, from its result lines on seeds 1-3 with 5 routes each (~40 s in
+# release; far longer under ASan: out of the asan preset by its label).
+if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_07_topological_navigation)
+  add_test(NAME example.07_topological_navigation_table2
+           COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:example_07_topological_navigation>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/navigation -P "${CMAKE_CURRENT_SOURCE_DIR}/07_topological_navigation/check.cmake")
+  set_tests_properties(example.07_topological_navigation_table2 PROPERTIES LABELS "example;acceptance" TIMEOUT 600)
+endif()
