@@ -247,6 +247,7 @@ int main(int argc, char** argv) {
     nav::Navigator::Params np;
     np.image = mp.image;
     np.compass = cp;
+    np.compass->max_angle = kPi;  // mid-arc both ends of a link can be 45° away in heading
     np.heading_sign = -1.0;  // this camera turns the image by −Δθ (tests: topomap.PanoramicCompass)
     nav::Navigator navigator(map, nav::Navigator::word_velocities(vocabulary, kSpeed), np);
     std::mt19937_64 rng(static_cast<std::uint64_t>(seed) * 7919u);

@@ -52,11 +52,18 @@ std::optional<Eigen::Vector2d> EgomotionSampler::observe(const robot::Frame& fra
   if (image.type() != CV_8UC3 && image.type() != CV_8UC1) {
     check::fail(fn, "frame.image", "must be CV_8UC3 (BGR) or CV_8UC1", cv::typeToString(image.type()));
   }
+  // The tracker's bounds, here so that the first frame is refused in this function's name too.
+  const int min_side = tracker_.params().window + 2;
+  if (image.cols < min_side || image.rows < min_side || image.cols > 16384 || image.rows > 16384) {
+    check::fail(fn, "frame.image", "must be between " + std::to_string(min_side) + " and 16384 px a side", check::to_text(image.size()));
+  }
   check::finite(frame.stamp, fn, "frame.stamp");
   if (has_prev_) {
     check::image_size(image, prev_.size(), fn, "frame.image");
-    if (!(frame.stamp > prev_stamp_)) {
-      check::fail(fn, "frame.stamp", "must be after the previous frame's (" + check::to_text(prev_stamp_) + ")",
+    // At least 1e-9 s (flow / dt stays finite) and a finite difference (to_sphere's dt).
+    const double dt = frame.stamp - prev_stamp_;
+    if (!(frame.stamp > prev_stamp_) || !(dt >= 1e-9) || !std::isfinite(dt)) {
+      check::fail(fn, "frame.stamp", "must be after the previous frame's (" + check::to_text(prev_stamp_) + ") by 1e-9 s to 1e308 s",
                   check::to_text(frame.stamp));
     }
   }

@@ -35,6 +35,8 @@ void NavigatorParams::validate() const {
   follower.validate();
   if (compass) compass->validate();
   if (heading_sign != 1.0 && heading_sign != -1.0) check::fail(fn, "heading_sign", "must be 1 or -1", check::to_text(heading_sign));
+  check::finite(hold_max_angle, fn, "hold_max_angle");
+  check::non_negative(hold_max_angle, fn, "hold_max_angle");
   check::finite(steer_gain, fn, "steer_gain");
   check::in_range(steer_gain, 0.0, 100.0, fn, "steer_gain");
   check::finite(straight_omega, fn, "straight_omega");
@@ -139,13 +141,21 @@ robot::PlanarVelocity Navigator::command(const topomap::RouteFollower::Step& ste
   if (!compass_ || std::abs(v.omega) >= p_.straight_omega || step.next < 0) return v;
   const int reference = step.ssd_node <= step.ssd_next ? step.node : step.next;
   const std::optional<topomap::CompassReading> r = compass_reading(image, reference);
-  if (r) v.omega -= p_.steer_gain * p_.heading_sign * r->angle;
+  if (r && std::abs(r->angle) <= p_.hold_max_angle) v.omega -= p_.steer_gain * p_.heading_sign * r->angle;
   return v;
 }
 
 NavigationResult Navigator::navigate(robot::Camera& camera, robot::MobileBase& base, int goal) {
-  constexpr const char* fn = "Navigator::navigate";
-  map_->check_node(goal, fn, "goal");
+  map_->check_node(goal, "Navigator::navigate", "goal");
+  try {
+    return run(camera, base, goal);
+  } catch (...) {
+    base.stop();  // a bad frame ends the run: the base must not keep its last command
+    throw;
+  }
+}
+
+NavigationResult Navigator::run(robot::Camera& camera, robot::MobileBase& base, int goal) {
   NavigationResult result;
   int lost_frames = 0, follower_relocalizations = 0;
   bool started = false;
@@ -199,6 +209,7 @@ NavigationResult Navigator::navigate(robot::Camera& camera, robot::MobileBase& b
             return result;
           }
           lost_frames = 0;
+          follower_relocalizations = again.relocalizations;  // start() counted the follower's anew
           base.command_velocity(command(again, image));
           break;
         }

@@ -1,17 +1,22 @@
 // Fuzz target: sensorimotor::topomap::MapBuilder (topomap/map_builder.hpp): fuzzed sizes, duals
-// and Params, then a sequence of observe() and finish() calls with fuzzed images (sometimes of
-// another type or size, sometimes the last one again or a re-lit copy) and words (sometimes
-// outside the vocabulary, sometimes nothing).
+// and Params, then a sequence of observe(), observe(image, word, distance) (fuzzed distances, NaN,
+// Inf and negative among them) and finish() calls with fuzzed images (sometimes of another type or
+// size, sometimes the last node's image again or a re-lit copy) and words (sometimes outside the
+// vocabulary, sometimes nothing).
 //
 // Contract: InvalidArgument naming the function called (the constructor may name the
-// TopologicalMap or MapBuilder::Params::validate it delegates to), thrown exactly for a bad image
-// or word and changing nothing; or: a call returns a node exactly when it inserted one, every
-// node is returned once, ids consecutive, the node holding the frame's pixels; each node after the
-// first gets exactly one learned link, from the previous node, whose word was voted since the
-// previous node (its own frame included: rule (ii) carries that frame's run into the next link),
-// and a dual link back exactly when duals[word] holds one, with that word; observe() with no word
-// inserts no node by the motion-change rule, and finish() none when nothing was voted; the map's
-// invariants as in topomap_graph (links join different existing nodes, one per ordered pair).
+// TopologicalMap or MapBuilder::Params::validate it delegates to), thrown exactly for a bad image,
+// word or distance and changing nothing; or: a call returns a node exactly when it inserted one,
+// every node is returned once, ids consecutive; node_frames() holds one frame per node, strictly
+// increasing, each at most the current frame index, and each node holds the pixels of the frame it
+// names (finish(): its own image); rule (i) (votes since the last node and ssd(), or the caller's
+// distance, above ssd_threshold) inserts a node at the current frame, and any other node is rule
+// (ii)'s, at a frame with a word; each node after the first gets exactly one learned link, from
+// the previous node, whose word was voted since the previous node (its own frame included: rule
+// (ii) carries that run into the next link), and a dual link back exactly when duals[word] holds
+// one, with that word; observe() with no word inserts no node by the motion-change rule, and
+// finish() none when nothing was voted; the map's invariants as in topomap_graph (links join
+// different existing nodes, one per ordered pair).
 
 #include "fuzz_support.hpp"
 
@@ -19,7 +24,9 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -62,11 +69,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int n_words = static_cast<int>(words);
 
   std::vector<char> voted(words, 0);  // words voted since the previous node, its own frame included
-  cv::Mat last = in.image(CV_8UC1, image_size);
+  std::map<long long, cv::Mat> observed;  // the frames observe() accepted, by frame index
+  long long frame_index = -1;           // the builder's current frame
+  bool votes_pending = false;           // the builder holds votes since its last node (rule (ii) keeps the new run's)
+  cv::Mat last = in.image(CV_8UC1, image_size);  // the last node's image (or a first guess)
   const int steps = in.integer(0, 64);
   int motion_nodes = 0;
   for (int s = 0; s < steps; ++s) {
     const bool finishing = in.chance(20);
+    const bool with_distance = !finishing && in.chance(80);
+    const double distance = with_distance ? in.number(0.0, 0.1) : 0.0;
     // The frame: usually CV_8UC1 of the map's size, sometimes another type or size.
     const int type = in.image_type(CV_8UC1);
     const cv::Size frame_size = in.chance(12) ? cv::Size(in.integer(0, 18), in.integer(0, 18)) : image_size;
@@ -83,31 +95,69 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!in.chance(40)) word = in.chance(16) ? in.integer(-3, n_words + 3) : in.integer(0, n_words - 1);
     const bool good_frame = !frame.empty() && frame.type() == CV_8UC1 && frame.size() == image_size;
     const bool good_word = !word || (*word >= 0 && *word < n_words);
+    const bool good_distance = !with_distance || (std::isfinite(distance) && distance >= 0.0);
 
     const topo::TopologicalMap& map = builder->map();
     const int nodes_before = map.size();
     const std::size_t links_before = map.links().size();
     bool any_voted = false;
     for (const char v : voted) any_voted = any_voted || v != 0;
+    // Rule (i)'s distance to the last node, as the builder will measure it.
+    const double rule_i_distance = nodes_before == 0 || !good_frame ? 0.0
+                                   : with_distance                  ? distance
+                                                                    : topo::ssd(frame, map.node(nodes_before - 1).image, p.remove_mean);
+    const long long last_node_frame = nodes_before > 0 ? builder->node_frames().back() : -1;
     std::optional<int> id;
-    const bool ok = finishing ? fz::attempt([&] { id = builder->finish(frame); }, {"MapBuilder::finish"})
-                              : fz::attempt([&] { id = builder->observe(frame, word); }, {"MapBuilder::observe"});
-    fz::require(ok == (good_frame && (finishing || good_word)), "observe/finish throw exactly on a bad image or word");
+    const bool ok = finishing        ? fz::attempt([&] { id = builder->finish(frame); }, {"MapBuilder::finish"})
+                    : with_distance ? fz::attempt([&] { id = builder->observe(frame, word, distance); }, {"MapBuilder::observe"})
+                                    : fz::attempt([&] { id = builder->observe(frame, word); }, {"MapBuilder::observe"});
+    fz::require(ok == (good_frame && (finishing || (good_word && good_distance))), "observe/finish throw exactly on a bad image, word or distance");
     if (!ok) {
-      fz::require(map.size() == nodes_before && map.links().size() == links_before, "a throwing call changes nothing");
+      fz::require(map.size() == nodes_before && map.links().size() == links_before && builder->node_frames().size() == static_cast<std::size_t>(nodes_before),
+                  "a throwing call changes nothing");
       continue;
+    }
+    if (finishing) {
+      if (frame_index < 0) frame_index = 0;
+    } else {
+      observed[++frame_index] = frame.clone();
     }
     // This frame's vote counts toward the link of a node it inserts.
     if (!finishing && word) voted[static_cast<std::size_t>(*word)] = 1;
+    if (!finishing && word && nodes_before > 0) votes_pending = true;
     fz::require(map.size() == nodes_before + (id ? 1 : 0), "a call returns a node exactly when it inserts one");
+    const std::vector<long long>& frames = builder->node_frames();
+    fz::require(frames.size() == static_cast<std::size_t>(map.size()), "node_frames() holds one frame per node");
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      fz::require(frames[i] >= 0 && frames[i] <= frame_index, "a node's frame is at most the current one",
+                  std::to_string(frames[i]) + " > " + std::to_string(frame_index));
+      if (i > 0) fz::require(frames[i] > frames[i - 1], "node_frames() is strictly increasing",
+                             std::to_string(frames[i - 1]) + ", " + std::to_string(frames[i]));
+    }
+    const bool rule_i = !finishing && nodes_before > 0 && votes_pending && rule_i_distance > p.ssd_threshold;
+    if (rule_i) fz::require(id.has_value(), "rule (i): votes and a distance above ssd_threshold insert a node");
+    if (finishing) {
+      const bool at_last = nodes_before > 0 && last_node_frame == frame_index;
+      fz::require(id.has_value() == (nodes_before == 0 || (votes_pending && !at_last)),
+                  "finish() inserts a node exactly when votes are pending and the last node is not at the last frame");
+    }
     if (!id) {
       fz::require(map.links().size() == links_before, "no node, no link");
       continue;
     }
     fz::require(*id == nodes_before, "node ids are consecutive, each returned once");
-    if (*id > 0 && fz::same_pixels(frame, last)) ++motion_nodes;  // SSD 0: only the motion-change rule
-    fz::require(fz::same_pixels(map.node(*id).image, frame), "the node holds the frame's pixels");
-    last = frame.clone();
+    const long long at = frames.back();
+    if (finishing || nodes_before == 0 || rule_i) {
+      fz::require(at == frame_index, "a node of rule (i), the first frame or finish() is at the current frame");
+      fz::require(fz::same_pixels(map.node(*id).image, frame), "the node holds the frame's pixels");
+    } else {
+      // Rule (ii): the frame where the new word's run began.
+      fz::require(word.has_value(), "rule (ii) fires only on a frame with a word");
+      fz::require(observed.count(at) == 1 && fz::same_pixels(map.node(*id).image, observed[at]), "a rule (ii) node holds the image of its frame");
+      if (fz::same_pixels(frame, last)) ++motion_nodes;
+    }
+    last = map.node(*id).image.clone();
+    votes_pending = !(finishing || nodes_before == 0 || rule_i);  // rule (ii) keeps the new run's votes
     if (*id == 0) {
       fz::require(map.links().size() == links_before, "the first node has no link");
     } else {
@@ -134,7 +184,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!finishing && word) voted[static_cast<std::size_t>(*word)] = 1;
   }
   check_graph(builder->map());
-  if (fz::verbose()) std::fprintf(stderr, "map_builder: %d steps, %d nodes (%d on an unchanged view), %zu links\n", steps,
+  if (fz::verbose()) std::fprintf(stderr, "map_builder: %d steps, %d nodes (%d of rule (ii) on an unchanged view), %zu links\n", steps,
                                  builder->map().size(), motion_nodes, builder->map().links().size());
   for (int i = 1; i < builder->map().size(); ++i) fz::require(builder->map().find_link(i - 1, i).has_value(), "the nodes form a chain");
   return 0;

@@ -47,8 +47,9 @@ class EgomotionSampler {
 
   /// Feeds a frame (CV_8UC3 BGR or CV_8UC1, stamps increasing); returns (T_y, ω_z) of the
   /// interval since the previous frame, or nothing (the first frame, an estimate without answer).
-  /// \throws InvalidArgument on an empty or other-type image, a size that changes, or a stamp
-  ///         that is not finite or not after the previous one.
+  /// \throws InvalidArgument on an empty or other-type image, one smaller than the flow window
+  ///         + 2 px or larger than 16384 px a side, a size that changes, or a stamp that is not
+  ///         finite or not 1e-9 s to 1e308 s after the previous one.
   std::optional<Eigen::Vector2d> observe(const robot::Frame& frame);
 
   /// The estimate of the last interval (too_few_vectors before the second frame).

@@ -28,6 +28,7 @@ struct NavigatorParams {
   std::optional<topomap::PanoramicCompass::Params> compass;
   double heading_sign = 1.0;     ///< ±1: the robot's heading change (rad, counter-clockwise) per compass radian
   double steer_gain = 1.0;       ///< 1/s, in [0, 100]
+  double hold_max_angle = 0.6;   ///< rad, >= 0: a larger compass angle is not held (the wrong node, or aliasing)
   double straight_omega = 0.05;  ///< rad/s, >= 0
   double search_omega = 0.2;     ///< rad/s the base turns in place while lost, finite
   /// A word with |v_x| + |v_y| < still_speed (m/s) and |ω| < still_omega (rad/s) does not
@@ -86,11 +87,14 @@ class Navigator {
 
   [[nodiscard]] const Params& params() const { return p_; }
 
-  /// Drives the base to node `goal`, reading frames from `camera`.
-  /// \throws InvalidArgument on an unknown goal, or a frame that is empty or of another type.
+  /// Drives the base to node `goal`, reading frames from `camera`. The base is stopped on
+  /// return and when a frame throws.
+  /// \throws InvalidArgument on an unknown goal, or a frame that is empty or of another type
+  ///         (named by MapImager::convert).
   NavigationResult navigate(robot::Camera& camera, robot::MobileBase& base, int goal);
 
  private:
+  NavigationResult run(robot::Camera& camera, robot::MobileBase& base, int goal);
   robot::PlanarVelocity command(const topomap::RouteFollower::Step& step, const cv::Mat& image);
   const topomap::RouteFollower::Step& follow(const cv::Mat& image);
   std::optional<topomap::CompassReading> compass_reading(const cv::Mat& image, int node);

@@ -101,12 +101,15 @@ class PanoramicCompass {
   /// α of `live` relative to `reference`, both strips from unwrap(); nothing when the least cost
   /// lies at the end of the search range (the rotation is larger than max_angle). Allocates
 /// nothing after the first call.
-  /// \throws InvalidArgument when a strip is not CV_32FC1 rings × bins.
+  /// \throws InvalidArgument when a strip is not CV_32FC1 rings × bins or holds a value outside
+  ///         [0, 255] (NaN included), which no strip from unwrap() does.
   [[nodiscard]] std::optional<CompassReading> rotation(const cv::Mat& live, const cv::Mat& reference) {
     constexpr const char* fn = "PanoramicCompass::rotation";
     const cv::Size strip(p_.bins, p_.rings);
     check::image_type_size(live, CV_32FC1, strip, fn, "live");
     check::image_type_size(reference, CV_32FC1, strip, fn, "reference");
+    check_grey(live, fn, "live");
+    check_grey(reference, fn, "reference");
     const int n = 2 * max_shift_ + 1;
     cost_.assign(static_cast<std::size_t>(n), 0.0);
     for (int k = 0; k < n; ++k) cost_[static_cast<std::size_t>(k)] = shifted_cost(live, reference, k - max_shift_);
@@ -128,6 +131,20 @@ class PanoramicCompass {
 
  private:
   static constexpr double kPi = 3.14159265358979323846;
+
+  // Every value of a strip in [0, 255], as unwrap() writes them: outside, the costs leave [0, 1]
+  // (one value of 3e4: ssd 412), cancel to 0 (1e30) or turn NaN.
+  static void check_grey(const cv::Mat& strip, const char* fn, const char* argument) {
+    for (int i = 0; i < strip.rows; ++i) {
+      const float* row = strip.ptr<float>(i);
+      for (int j = 0; j < strip.cols; ++j) {
+        if (!(row[j] >= 0.0f && row[j] <= 255.0f)) {
+          check::fail(fn, argument, "must hold grey levels in [0, 255] (a strip from unwrap())",
+                      check::to_text(static_cast<double>(row[j])) + " at (" + std::to_string(i) + ", " + std::to_string(j) + ")");
+        }
+      }
+    }
+  }
 
   // The mean-removed normalised SSD of live(φ_j) against reference(φ_{j−s}).
   [[nodiscard]] double shifted_cost(const cv::Mat& live, const cv::Mat& reference, int s) const {

@@ -85,13 +85,15 @@ class MapBuilder {
     return observe_with(image, word, &distance);
   }
 
-  /// Ends the run: a last node at `image` when words were voted since the last node.
+  /// Ends the run: a last node at `image` when words were voted since the last node, unless
+  /// that node already is at the last observed frame (a motion change whose run began there,
+  /// change_persistence 1): the run ends at it.
   /// \throws InvalidArgument as observe().
   std::optional<int> finish(const cv::Mat& image) {
     check::image_type_size(image, CV_8UC1, map_.image_size(), "MapBuilder::finish", "image");
     if (frame_ < 0) frame_ = 0;
     if (!last_) return insert_first(image);
-    if (voted_ == 0) return std::nullopt;
+    if (voted_ == 0 || node_frames_.back() == frame_) return std::nullopt;
     const int id = link_to(image, majority(-1, 0), frame_);
     clear_votes();
     return id;
