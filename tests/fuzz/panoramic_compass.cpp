@@ -184,11 +184,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } else {
       strip = in.image(strip_type, strip_size);
       if (strip_type == CV_32FC1 && !strip.empty()) {
-        grey = cv::checkRange(strip, true, nullptr, 0.0, 255.0 + 1e-3);
-        if (grey) {
-          double lo = 0.0, hi = 0.0;
-          cv::minMaxLoc(strip, &lo, &hi);
-          grey = lo >= 0.0 && hi <= 255.0;
+        // Value by value: cv::checkRange compares a float's bits, so it refuses −0.0, a grey level.
+        for (int i = 0; i < strip.rows; ++i) {
+          for (int j = 0; j < strip.cols; ++j) {
+            const float v = strip.at<float>(i, j);
+            grey = grey && v >= 0.0f && v <= 255.0f;
+          }
         }
       }
     }
