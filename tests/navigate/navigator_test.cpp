@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <string>
@@ -308,6 +309,27 @@ TEST(Navigator, DrivesBackToTheFirstNodeWithTheDualWords) {
   EXPECT_LT(distance(robot.pose(), start), 0.4);
   EXPECT_LT(angle_between(robot.pose().theta, start.theta), 10.0 * kDeg);
   EXPECT_TRUE(stopped(robot));
+}
+
+// "A map saved by one process is navigated by another": the map and the vocabulary go through
+// their files (YAML and JSON) and a navigator built only from what was loaded drives the same
+// route, arriving within 0.4 m of the goal node's place.
+TEST(Navigator, NavigatesAMapAndVocabularyLoadedFromFiles) {
+  const World& w = world();
+  const std::string dir = ::testing::TempDir();
+  const std::string map_path = dir + "/navigator_test_map.yml", words_path = dir + "/navigator_test_words.json";
+  w.map().save(map_path);
+  w.vocabulary->save(words_path);
+  const topo::TopologicalMap map = topo::TopologicalMap::load(map_path);
+  const voc::MotorVocabulary vocabulary = voc::MotorVocabulary::load(words_path);
+  ASSERT_EQ(map.size(), w.map().size());
+  nav::Navigator navigator(map, nav::Navigator::word_velocities(vocabulary, kSpeed), params());
+  tb::OmniRobot robot(arena(), near_node(0), noisy(7));
+  const nav::NavigationResult r = navigator.navigate(robot, robot, map.size() - 1);
+  ASSERT_EQ(name(r.status), "arrived");
+  EXPECT_LT(distance(robot.pose(), w.pose(w.last())), 0.4);
+  std::remove(map_path.c_str());
+  std::remove(words_path.c_str());
 }
 
 // A map made by hand from the testbed's ground truth: the images at (1.5, 1.5), (2.5, 1.5) and
