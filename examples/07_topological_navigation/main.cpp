@@ -81,31 +81,14 @@ std::vector<Leg> demonstration() {
 }
 
 // The demonstration as the robot saw it: one frame and one true pose per frame.
-struct Run {
-  std::vector<sensorimotor::robot::Frame> frames;
-  std::vector<tb::GroundPose> poses;
-};
-
-Run demonstrate(const tb::OmniArena& arena, const tb::GroundPose& start, std::uint64_t seed) {
+tb::RecordedRun demonstrate(const tb::OmniArena& arena, const tb::GroundPose& start, std::uint64_t seed) {
   tb::OmniRobot::Params p;
   p.dt = kDt;
   p.seed = seed;
   tb::OmniRobot robot(arena, start, p);
-  Run run;
-  sensorimotor::robot::Frame frame;
-  robot.grab_into(frame);
-  run.frames.push_back(frame);
-  run.poses.push_back(robot.pose());
-  for (const Leg& leg : demonstration()) {
-    const int n = static_cast<int>(std::lround(leg.seconds / kDt));
-    for (int i = 0; i < n; ++i) {
-      robot.command_velocity({leg.v, 0.0, leg.omega});
-      robot.grab_into(frame);
-      run.frames.push_back(frame);
-      run.poses.push_back(robot.pose());
-    }
-  }
-  return run;
+  std::vector<tb::DriveLeg> legs;
+  for (const Leg& leg : demonstration()) legs.push_back({leg.v, leg.omega, static_cast<int>(std::lround(leg.seconds / kDt))});
+  return tb::drive_legs(robot, legs);
 }
 
 // A camera that records the true pose of every frame it passes on.
@@ -199,7 +182,7 @@ int main(int argc, char** argv) {
     ap.seed = static_cast<std::uint64_t>(seed);
     const tb::OmniArena arena(ap);
     const tb::GroundPose start{1.2, 1.2, -kPi / 2};
-    const Run run = demonstrate(arena, start, static_cast<std::uint64_t>(seed));
+    const tb::RecordedRun run = demonstrate(arena, start, static_cast<std::uint64_t>(seed));
 
     // Table 2: the vocabulary of the demonstration's egomotion.
     nav::EgomotionSampler sampler(arena.camera(), nav::EgomotionSampler::Params{});

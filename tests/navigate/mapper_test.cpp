@@ -49,34 +49,13 @@ constexpr int kLastFrame = kForward1 + kTurnFrames + kForward2;  // 66
 // (23°) of a turn by plain SSD.
 constexpr double kSmallThreshold = 0.004;
 
-struct Demo {
-  std::vector<sm::robot::Frame> frames;
-  std::vector<tb::GroundPose> poses;
-};
+using Demo = tb::RecordedRun;
 
 Demo demonstrate(const tb::OmniArena& arena) {
   tb::OmniRobot::Params rp;
   rp.dt = kDt;
   tb::OmniRobot robot(arena, {1.5, 1.5, -kPi / 2}, rp);  // facing +x
-  Demo run;
-  sm::robot::Frame frame;
-  const auto grab = [&] {
-    robot.grab_into(frame);
-    run.frames.push_back(frame);
-    run.poses.push_back(robot.pose());
-  };
-  grab();
-  const struct {
-    double v, omega;
-    int frames;
-  } legs[] = {{kSpeed, 0.0, kForward1}, {0.0, kTurn, kTurnFrames}, {kSpeed, 0.0, kForward2}};
-  for (const auto& leg : legs) {
-    for (int i = 0; i < leg.frames; ++i) {
-      robot.command_velocity({leg.v, 0.0, leg.omega});
-      grab();
-    }
-  }
-  return run;
+  return tb::drive_legs(robot, {{kSpeed, 0.0, kForward1}, {0.0, kTurn, kTurnFrames}, {kSpeed, 0.0, kForward2}});
 }
 
 // The fixture: one arena, one demonstration and its vocabulary for all tests.

@@ -45,36 +45,15 @@ constexpr double kDt = 0.25;    // s between frames
 constexpr double kSpeed = 0.2;  // m/s
 constexpr double kTurn = 0.4;   // rad/s
 
-struct Leg {
-  double v, omega;
-  int frames;
-};
-
-struct Demo {
-  std::vector<sm::robot::Frame> frames;
-  std::vector<tb::GroundPose> poses;
-};
+using Leg = tb::DriveLeg;
+using Demo = tb::RecordedRun;
 
 // A noise-free robot from `start` driven leg by leg; frame 0 at rest, frame k after the k-th interval.
 Demo demonstrate(const tb::OmniArena& arena, const tb::GroundPose& start, const std::vector<Leg>& legs) {
   tb::OmniRobot::Params rp;
   rp.dt = kDt;
   tb::OmniRobot robot(arena, start, rp);
-  Demo demo;
-  sm::robot::Frame frame;
-  const auto grab = [&] {
-    robot.grab_into(frame);
-    demo.frames.push_back(frame);
-    demo.poses.push_back(robot.pose());
-  };
-  grab();
-  for (const Leg& leg : legs) {
-    for (int i = 0; i < leg.frames; ++i) {
-      robot.command_velocity({leg.v, 0.0, leg.omega});
-      grab();
-    }
-  }
-  return demo;
+  return tb::drive_legs(robot, legs);
 }
 
 void add_samples(const tb::OmniArena& arena, const Demo& demo, std::vector<Eigen::Vector2d>& samples) {

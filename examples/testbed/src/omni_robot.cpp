@@ -32,4 +32,22 @@ bool OmniRobot::grab_into(robot::Frame& frame) {
   return true;
 }
 
+RecordedRun drive_legs(OmniRobot& robot, const std::vector<DriveLeg>& legs) {
+  RecordedRun run;
+  robot::Frame frame;
+  const auto grab = [&] {
+    robot.grab_into(frame);
+    run.frames.push_back(frame);
+    run.poses.push_back(robot.pose());
+  };
+  grab();
+  for (const DriveLeg& leg : legs) {
+    for (int i = 0; i < leg.frames; ++i) {
+      robot.command_velocity({leg.v, 0.0, leg.omega});
+      grab();
+    }
+  }
+  return run;
+}
+
 }  // namespace sensorimotor::testbed

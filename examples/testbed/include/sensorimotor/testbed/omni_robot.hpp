@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <random>
+#include <vector>
 
 namespace sensorimotor::testbed {
 
@@ -64,5 +65,22 @@ class OmniRobot final : public robot::Camera, public robot::MobileBase {
   long long frames_ = 0;
   cv::Mat gray_;
 };
+
+/// One leg of a guided run: the velocity (v m/s, ω rad/s) held for `frames` frame intervals.
+struct DriveLeg {
+  double v = 0.0;
+  double omega = 0.0;
+  int frames = 0;
+};
+
+/// A recorded run: each frame and the true pose it was taken at.
+struct RecordedRun {
+  std::vector<robot::Frame> frames;
+  std::vector<GroundPose> poses;
+};
+
+/// Drives `robot` leg by leg from where it stands and records frame 0 (before any command) and
+/// the frame after every interval: 1 + Σ frames frames.
+[[nodiscard]] RecordedRun drive_legs(OmniRobot& robot, const std::vector<DriveLeg>& legs);
 
 }  // namespace sensorimotor::testbed
