@@ -123,6 +123,21 @@ TEST(FuzzRegression, JointLimitAvoidanceNearTheLimitsOfDouble) {
                     "gain");
 }
 
+// fuzz_task_solver (CI, 10 s): limits a few subnormal ulps apart. The double mid-range
+// 0.5 (q_max + q_min) of q_min = 0, q_max = 5e-324 rounds to 0, so q = q_min read as
+// mid-range (q_n = 0) instead of at the limit (q_n = K tan(3/2)).
+TEST(FuzzRegression, JointLimitAvoidanceWithSubnormalLimits) {
+  const double ulp = std::numeric_limits<double>::denorm_min();
+  Eigen::VectorXd q(3), lo(3), hi(3);
+  q << 0.0, 0.0, 0.0;
+  lo << 0.0, -3.0 * ulp, -ulp;
+  hi << ulp, 4.0 * ulp, 1e-300;
+  const Eigen::VectorXd q_n = sv::joint_limit_avoidance(q, lo, hi, 1.0);
+  EXPECT_NEAR(q_n[0], std::tan(1.5), 1e-12);  // at q_min: toward q_max
+  EXPECT_NEAR(q_n[1], std::tan(3.0 / 14.0), 1e-12);  // mid-range 0.5 ulp, range 7 ulp: x = -3/14
+  EXPECT_NEAR(q_n[2], -std::tan(3.0 * (0.0 - 0.5 * (1e-300 - ulp)) / (1e-300 + ulp)), 1e-12);
+}
+
 // fuzz_servo_geometry: a finite calibration and point whose pixel (or optical centre) exceeds
 // double's range came back as Inf; rows of J_im beyond 1e154 (or below 1e-154) had their
 // norm() overflow (underflow) and were called parallel (zero).

@@ -87,8 +87,12 @@ inline void joint_limit_avoidance(const double* q, const double* q_min, const do
                                   double gain, double* q_n) {
   constexpr double kEdge = 1.5;  // 3 (q − mid)/range at q = q_min or q_max
   for (Eigen::Index i = 0; i < n; ++i) {
-    double x = 3.0 * (q[i] - 0.5 * (q_max[i] + q_min[i])) / (q_max[i] - q_min[i]);
-    if (!std::isfinite(x) || !std::isfinite(q_max[i] - q_min[i])) {  // limits near ±1e308 overflow the mid-range and range: again in long double
+    const double range = q_max[i] - q_min[i];
+    double x = 3.0 * (q[i] - 0.5 * (q_max[i] + q_min[i])) / range;
+    // Limits near ±1e308 overflow the mid-range and range, and a range below 1e-290 makes the
+    // halving of a subnormal mid-range (0.5 ulp = 2.5e-324) a visible part of it: again in
+    // long double, whose exponent range holds both.
+    if (!std::isfinite(x) || !std::isfinite(range) || range < 1e-290) {
       x = static_cast<double>(std::clamp<long double>(3.0L * (q[i] - 0.5L * (static_cast<long double>(q_max[i]) + q_min[i])) /
                                                           (static_cast<long double>(q_max[i]) - q_min[i]),
                                                       -kEdge, kEdge));
