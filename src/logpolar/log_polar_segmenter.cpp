@@ -2,6 +2,8 @@
 #include <sensorimotor/logpolar/log_polar_segmenter.hpp>
 #include <sensorimotor/logpolar/two_level_split.hpp>
 
+#include "sample_kernel.hpp"
+
 #include <opencv2/core/hal/intrin.hpp>
 
 #include <algorithm>
@@ -38,8 +40,15 @@ void LogPolarSegmenter::Params::validate() const {
 
 LogPolarSegmenter::LogPolarSegmenter() : LogPolarSegmenter(Params()) {}
 
-LogPolarSegmenter::LogPolarSegmenter(const Params& params) : params_(params), path_(detail::fastest_row_split()) {
+LogPolarSegmenter::LogPolarSegmenter(const Params& params) : LogPolarSegmenter(params, detail::fastest_row_split()) {}
+
+LogPolarSegmenter::LogPolarSegmenter(const Params& params, detail::RowSplitPath path) : params_(params), path_(path) {
   params_.validate();
+  if (!detail::row_split_available(path_)) {
+    check::fail("LogPolarSegmenter", "path", "must be compiled into this build and supported by this CPU",
+                std::to_string(static_cast<int>(path_)));
+  }
+  gather_ = path_ != detail::RowSplitPath::baseline && detail::gather_sampler_available();
   const int nr = params_.rho_bins;
   const int nt = params_.theta_bins;
   stride_ = (nt + detail::kRowSplitBlock - 1) / detail::kRowSplitBlock * detail::kRowSplitBlock;
@@ -49,6 +58,10 @@ LogPolarSegmenter::LogPolarSegmenter(const Params& params) : params_(params), pa
   reach_.resize(taps_.size());
   cos_.resize(static_cast<std::size_t>(nt));
   sin_.resize(static_cast<std::size_t>(nt));
+  if (gather_) {
+    for (auto* v : {&gather_offset_, &gather_below_, &gather_right_, &gather_w_top_, &gather_w_bottom_}) v->assign(cells, 0);
+    gather_valid_.assign(static_cast<std::size_t>(stride_), 0);
+  }
   for (int j = 0; j < nt; ++j) {
     const double theta = kTwoPi * j / nt;  // eq. (5)
     cos_[static_cast<std::size_t>(j)] = std::cos(theta);
@@ -71,6 +84,12 @@ LogPolarSegmenter::LogPolarSegmenter(const Params& params) : params_(params), pa
       t.right = fx > 0 ? 3 : 0;
       t.offset = 0;
       t.below = 0;
+      if (gather_) {
+        const std::size_t k = static_cast<std::size_t>(i) * static_cast<std::size_t>(stride_) + static_cast<std::size_t>(j);
+        gather_right_[k] = t.right;
+        gather_w_top_[k] = (32 - fx) * (32 - fy) | (fx * (32 - fy)) << 16;
+        gather_w_bottom_[k] = (32 - fx) * fy | (fx * fy) << 16;
+      }
       Reach& q = reach_[static_cast<std::size_t>(i) * nt + j];
       q.dx = static_cast<std::int16_t>(dx);
       q.dy = static_cast<std::int16_t>(dy);
@@ -145,6 +164,11 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
       const Reach& q = reach_[k];
       taps_[k].offset = q.dy * step + 3 * q.dx;
       taps_[k].below = q.y_need > q.dy ? step : 0;  // no weight below: read the top row twice
+      if (gather_) {
+        const std::size_t at = k / static_cast<std::size_t>(nt) * static_cast<std::size_t>(stride_) + k % static_cast<std::size_t>(nt);
+        gather_offset_[at] = taps_[k].offset;
+        gather_below_[at] = taps_[k].below;
+      }
     }
   }
   // A sample reads the pixels c + (dx, dy) … c + (x_need, y_need); they must lie in the frame.
@@ -177,6 +201,27 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
   // Bin by bin, ray by ray: the colour planes are written in order.
   std::uint8_t* display = blob_.logpolar.data;
   const std::size_t display_row = blob_.logpolar.step[0];
+  if (gather_) {
+    std::copy(blob_.valid_bins.begin(), blob_.valid_bins.end(), gather_valid_.begin());
+    detail::GatherSampleArgs a{};
+    a.origin = origin;
+    a.limit = end - origin - 8;
+    a.rho_bins = nr;
+    a.theta_bins = nt;
+    a.stride = stride_;
+    a.offset = gather_offset_.data();
+    a.below = gather_below_.data();
+    a.right = gather_right_.data();
+    a.w_top = gather_w_top_.data();
+    a.w_bottom = gather_w_bottom_.data();
+    a.valid = gather_valid_.data();
+    for (int c = 0; c < kOpponentChannels; ++c) a.planes[c] = &planes_[static_cast<std::size_t>(c) * cells];
+    a.rectify = params_.rectify;
+    a.display = display;
+    a.display_row = display_row;
+    detail::sample_gather_avx2(a);  // and the channels
+    return;
+  }
   for (int i = 0; i < nr; ++i) {
     const Tap* bin = &taps_[static_cast<std::size_t>(i) * nt];
     std::uint16_t* bi = b + static_cast<std::size_t>(i) * stride_;
@@ -272,32 +317,56 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
 
 // Mean of channel plane `v` over the inner bins of every row (its splits) against the mean
 // over the outer bins.
-bool LogPolarSegmenter::inner_carries_colour(const float* v, int channel) const {
+bool LogPolarSegmenter::inner_carries_colour(const float* v, int channel) {
   const int nr = params_.rho_bins;
   const int nt = params_.theta_bins;
   const int* split = &splits_[static_cast<std::size_t>(channel) * nt];
   const int* valid = blob_.valid_bins.data();
-  double inner = 0.0, outer = 0.0;
-  long inner_n = 0, outer_n = 0;
-  for (int i = 0; i < nr; ++i) {  // bin-major: one ρ bin of every θ row is contiguous
-    const float* row = v + static_cast<std::size_t>(i) * stride_;
-    float in_sum = 0.0f, out_sum = 0.0f;
-    int in_n = 0, out_n = 0;
-    for (int j = 0; j < nt; ++j) {
-      const bool is_inner = i < split[j] && i < valid[j];
-      const bool is_outer = i >= split[j] && i < valid[j];
-      in_sum += is_inner ? row[j] : 0.0f;
-      out_sum += is_outer ? row[j] : 0.0f;
-      in_n += is_inner;
-      out_n += is_outer;
-    }
-    inner += in_sum;
-    outer += out_sum;
-    inner_n += in_n;
-    outer_n += out_n;
+  // Per θ row j: Σ over the inner bins and over all valid bins, accumulated across rows (the
+  // loop over j vectorises). For n_ρ <= 1024 the sums are exact, in any order: a colour
+  // channel is an integer / 64 of magnitude <= 16320 / 64, and 1024 of them stay below 2^24 / 64.
+  float* in_sum = mean_.data();
+  float* all_sum = total_.data();
+  int* in_end = best_k_.data();
+  long inner_n = 0, all_n = 0;
+  for (int j = 0; j < nt; ++j) {
+    in_end[j] = std::min(split[j], valid[j]);
+    in_sum[j] = all_sum[j] = 0.0f;
+    inner_n += in_end[j];
+    all_n += valid[j];
   }
+  int j0 = 0;
+#if CV_SIMD128
+  for (; j0 + 4 <= nt; j0 += 4) {  // four θ rows at a time, down the bins
+    const cv::v_int32x4 in_lim = cv::v_load(in_end + j0), all_lim = cv::v_load(valid + j0);
+    cv::v_float32x4 in_acc = cv::v_setzero_f32(), all_acc = in_acc;
+    const float* col = v + j0;
+    cv::v_int32x4 bin = cv::v_setzero_s32();
+    const cv::v_int32x4 one = cv::v_setall_s32(1);
+    for (int i = 0; i < nr; ++i, col += stride_, bin += one) {
+      const cv::v_float32x4 x = cv::v_load(col);
+      in_acc += x & cv::v_reinterpret_as_f32(bin < in_lim);
+      all_acc += x & cv::v_reinterpret_as_f32(bin < all_lim);
+    }
+    cv::v_store(in_sum + j0, in_acc);
+    cv::v_store(all_sum + j0, all_acc);
+  }
+#endif
+  for (int i = 0; i < nr; ++i) {  // the remaining rows (bin-major: one ρ bin of every θ row is contiguous)
+    const float* row = v + static_cast<std::size_t>(i) * stride_;
+    for (int j = j0; j < nt; ++j) {
+      in_sum[j] += i < in_end[j] ? row[j] : 0.0f;
+      all_sum[j] += i < valid[j] ? row[j] : 0.0f;
+    }
+  }
+  double inner = 0.0, all = 0.0;
+  for (int j = 0; j < nt; ++j) {
+    inner += in_sum[j];
+    all += all_sum[j];
+  }
+  const long outer_n = all_n - inner_n;
   if (inner_n == 0 || outer_n == 0) return false;
-  return inner / static_cast<double>(inner_n) > outer / static_cast<double>(outer_n);
+  return inner / static_cast<double>(inner_n) > (all - inner) / static_cast<double>(outer_n);
 }
 
 // eq. (6)–(7) on every row of every channel; the least-error channel's border, smoothed.
@@ -375,11 +444,9 @@ void LogPolarSegmenter::split_channels() {
   }
   blob_.channel = static_cast<OpponentChannel>(best);
   blob_.error = blob_.channel_errors[static_cast<std::size_t>(best)];
-  const float* chosen = &planes_[static_cast<std::size_t>(best) * cells];
-  for (int j = 0; j < nt; ++j) {
-    float* out = blob_.channel_logpolar.ptr<float>(j);
-    for (int i = 0; i < nr; ++i) out[i] = chosen[static_cast<std::size_t>(i) * stride + j];
-  }
+  // The chosen plane (n_ρ × n_θ of stride `stride`) transposed to θ rows × ρ columns.
+  const cv::Mat chosen(nr, nt, CV_32FC1, &planes_[static_cast<std::size_t>(best) * cells], static_cast<std::size_t>(stride) * sizeof(float));
+  cv::transpose(chosen, blob_.channel_logpolar);
 
   // Border in bin units: between the last inner bin k and k + 1, u = k + 0.5 (ξ_s = u · step).
   for (int j = 0; j < nt; ++j) {

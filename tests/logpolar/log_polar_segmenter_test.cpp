@@ -270,3 +270,73 @@ TEST(LogPolarSegmenter, KeptBlobsSurviveTheNextCall) {
   EXPECT_EQ(sm::test::allocation_count(), before);
   EXPECT_EQ(cv::norm(owned.mask, first_mask, cv::NORM_INF), 0.0);
 }
+
+// The AVX2 sampler (avx2 and avx512 paths) against the 128-bit baseline: the same sampled
+// grid and channels, bit for bit, on random frames (whole and ROI views, so steps with and
+// without padding), grids whose θ rows are not a multiple of 8, both rectifications, and
+// centres anywhere, including the frame's corners, where a row's 8-byte reads would pass the
+// last byte of the frame. (The wide split kernels round their float sums differently (FMA):
+// a near-tie of two channels or two splits may go the other way, so the blob itself is
+// compared where the channel agrees, and must agree on most frames.)
+TEST(LogPolarSegmenter, EveryPathSamplesTheSameGridBitForBit) {
+  std::vector<sm::detail::RowSplitPath> wide;
+  for (const auto p : {sm::detail::RowSplitPath::avx2, sm::detail::RowSplitPath::avx512}) {
+    if (sm::detail::row_split_available(p)) wide.push_back(p);
+  }
+  if (wide.empty()) GTEST_SKIP() << "no AVX2 on this CPU: only the baseline path runs";
+  const auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && a.type() == b.type() && (a.empty() || cv::norm(a, b, cv::NORM_INF) == 0.0);
+  };
+  cv::RNG rng(20261222);
+  int compared = 0, same_channel = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    sm::LogPolarSegmenter::Params p;
+    p.radius = rng.uniform(2.0, 150.0);
+    p.rho_bins = rng.uniform(4, 80);
+    p.theta_bins = rng.uniform(8, 140);
+    p.smoothing = rng.uniform(0, p.theta_bins / 2);
+    p.rectify = trial % 2 == 0;
+    const cv::Size whole(rng.uniform(1, 400), rng.uniform(1, 300));
+    cv::Mat big(whole, CV_8UC3);
+    rng.fill(big, cv::RNG::UNIFORM, 0, 256);
+    cv::circle(big, {whole.width / 2, whole.height / 2}, std::max(1, whole.width / 5), cv::Scalar(30, 40, 220), cv::FILLED);
+    // A view that ends where the buffer ends (the last pixel is the buffer's last byte), or an
+    // inner view whose rows are followed by more pixels.
+    const int x0 = trial % 3 == 0 ? rng.uniform(0, whole.width) : 0;
+    const int y0 = trial % 3 == 0 ? rng.uniform(0, whole.height) : 0;
+    const cv::Mat frame = big(cv::Rect(x0, y0, whole.width - x0, whole.height - y0));
+    const cv::Point2d corners[] = {{0.0, 0.0},
+                                   {frame.cols - 1.0, frame.rows - 1.0},
+                                   {frame.cols - 1.0, 0.0},
+                                   {0.0, frame.rows - 1.0},
+                                   {rng.uniform(0.0, frame.cols - 1.0), rng.uniform(0.0, frame.rows - 1.0)}};
+    sm::LogPolarSegmenter base(p, sm::detail::RowSplitPath::baseline);
+    for (const auto path : wide) {
+      sm::LogPolarSegmenter fast(p, path);
+      for (const cv::Point2d& c : corners) {
+        const sm::LogPolarBlob& a = base.segment(frame, c);
+        const sm::LogPolarBlob& b = fast.segment(frame, c);
+        const std::string where = "trial " + std::to_string(trial) + " centre " + std::to_string(c.x) + "," + std::to_string(c.y);
+        ASSERT_TRUE(same(a.logpolar, b.logpolar)) << where;
+        ASSERT_EQ(a.valid_bins, b.valid_bins) << where;
+        ++compared;
+        if (a.channel != b.channel) continue;
+        ++same_channel;
+        ASSERT_TRUE(same(a.channel_logpolar, b.channel_logpolar)) << where;
+        int rows_alike = 0;
+        for (std::size_t j = 0; j < a.border_bins.size(); ++j) rows_alike += std::abs(a.border_bins[j] - b.border_bins[j]) <= 1;
+        ASSERT_GE(rows_alike, static_cast<int>(a.border_bins.size()) - 2) << where;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 60 * 5 * static_cast<int>(wide.size()));
+  EXPECT_GE(same_channel, compared * 9 / 10);
+}
+
+TEST(LogPolarSegmenter, APathThisBuildOrCpuLacksThrows) {
+  for (const auto p : {sm::detail::RowSplitPath::avx2, sm::detail::RowSplitPath::avx512}) {
+    if (sm::detail::row_split_available(p)) continue;
+    SM_EXPECT_INVALID(sm::LogPolarSegmenter(sm::LogPolarSegmenter::Params{}, p), "LogPolarSegmenter", "path");
+  }
+  EXPECT_NO_THROW(sm::LogPolarSegmenter(sm::LogPolarSegmenter::Params{}, sm::detail::RowSplitPath::baseline));
+}

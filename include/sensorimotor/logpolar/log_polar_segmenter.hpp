@@ -69,6 +69,11 @@ class LogPolarSegmenter {
 
   LogPolarSegmenter();
   explicit LogPolarSegmenter(const Params& params);
+  /// With the kernels of `path` (see detail::RowSplitPath): baseline runs the build's 128-bit
+  /// SIMD, avx2 and avx512 add the AVX2 gathering sampler. Every path gives the same blob,
+  /// bit for bit; the other constructors take detail::fastest_row_split().
+  /// \throws InvalidArgument on invalid `params` or a path this build or CPU lacks.
+  LogPolarSegmenter(const Params& params, detail::RowSplitPath path);
   // Movable, not copyable: the mask and I_b buffers would be shared (cv::Mat copies are shallow).
   LogPolarSegmenter(const LogPolarSegmenter&) = delete;
   LogPolarSegmenter& operator=(const LogPolarSegmenter&) = delete;
@@ -116,11 +121,14 @@ class LogPolarSegmenter {
 
   void sample(const cv::Mat& frame);
   void split_channels();
-  [[nodiscard]] bool inner_carries_colour(const float* v, int channel) const;
+  [[nodiscard]] bool inner_carries_colour(const float* v, int channel);  // (uses the per-row buffers)
   void rasterise(const cv::Mat& frame);
 
   Params params_;
   detail::RowSplitPath path_;
+  bool gather_ = false;  // the AVX2 sampler runs (path_ is not baseline)
+  // Its taps, cell i · stride + j (see src/logpolar/sample_kernel.hpp), and valid bins per row.
+  std::vector<std::int32_t> gather_offset_, gather_below_, gather_right_, gather_w_top_, gather_w_bottom_, gather_valid_;
   double xi_step_ = 0.0;
   int stride_ = 0;                   // n_θ rounded up to a multiple of detail::kRowSplitBlock
   std::vector<Tap> taps_;            // n_θ × n_ρ, row θ_j then bin ρ_i
