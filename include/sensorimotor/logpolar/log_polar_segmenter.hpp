@@ -70,8 +70,10 @@ class LogPolarSegmenter {
   LogPolarSegmenter();
   explicit LogPolarSegmenter(const Params& params);
   /// With the kernels of `path` (see detail::RowSplitPath): baseline runs the build's 128-bit
-  /// SIMD, avx2 and avx512 add the AVX2 gathering sampler. Every path gives the same blob,
-  /// bit for bit; the other constructors take detail::fastest_row_split().
+  /// SIMD, avx2 and avx512 add the AVX2 sampler. Every path samples the same grid and
+  /// channels, bit for bit; the wide split kernels round their float sums differently (FMA),
+  /// so a near-tie of two splits or channels may go the other way. The other constructors
+  /// take detail::fastest_row_split().
   /// \throws InvalidArgument on invalid `params` or a path this build or CPU lacks.
   LogPolarSegmenter(const Params& params, detail::RowSplitPath path);
   // Movable, not copyable: the mask and I_b buffers would be shared (cv::Mat copies are shallow).
