@@ -3,12 +3,15 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace sensorimotor {
 namespace {
@@ -21,17 +24,115 @@ double subpixel(double a, double b, double c) {
   return a > 0.0 ? -std::min(a / (a + b), 0.5) : 0.0;
 }
 
-// Fraction of the overlap of I_2 and I_1 moved by d where |I_2(x) − I_1(x − d)| ≤ tolerance.
-// `scratch` is a CV_8UC1 buffer of the frames' size (its top-left overlap-sized view is used).
-double agreement(const cv::Mat& first, const cv::Mat& second, cv::Point d, double tolerance, cv::Mat& scratch) {
+// Fraction of the overlap of I_2 and I_1 moved by d where |I_2(x) − I_1(x − d)| ≤ tolerance,
+// counted on every other row of the overlap (the candidates differ by far more than that
+// sampling changes).
+double agreement(const cv::Mat& first, const cv::Mat& second, cv::Point d, double tolerance) {
   const int w = second.cols - std::abs(d.x), h = second.rows - std::abs(d.y);
   if (w <= 0 || h <= 0) return 0.0;
   const cv::Rect in_second(std::max(0, d.x), std::max(0, d.y), w, h);
   const cv::Rect in_first(in_second.x - d.x, in_second.y - d.y, w, h);
-  cv::Mat diff = scratch(cv::Rect(0, 0, w, h));
-  cv::absdiff(second(in_second), first(in_first), diff);
-  cv::compare(diff, tolerance, diff, cv::CMP_LE);
-  return static_cast<double>(cv::countNonZero(diff)) / (static_cast<double>(w) * h);
+  // Grey-level differences are integers: |a − b| ≤ tolerance ⟺ |a − b| ≤ floor(tolerance).
+  const int limit = tolerance >= 255.0 ? 255 : static_cast<int>(std::floor(tolerance));
+  long long agree = 0, counted = 0;
+  for (int y = 0; y < h; y += 2) {
+    const std::uint8_t* a = second.ptr<std::uint8_t>(in_second.y + y) + in_second.x;
+    const std::uint8_t* b = first.ptr<std::uint8_t>(in_first.y + y) + in_first.x;
+    int x = 0;
+#if CV_SIMD128
+    const cv::v_uint8x16 most = cv::v_setall_u8(static_cast<std::uint8_t>(limit));
+    for (; x + 16 <= w; x += 16) {
+      const cv::v_uint8x16 close = cv::v_absdiff(cv::v_load(a + x), cv::v_load(b + x)) <= most;
+      agree += cv::v_reduce_sum(close & cv::v_setall_u8(1));
+    }
+#endif
+    for (; x < w; ++x) agree += std::abs(a[x] - b[x]) <= limit;
+    counted += w;
+  }
+  return static_cast<double>(agree) / static_cast<double>(counted);
+}
+
+// The normalised cross-power spectrum of two CCS-packed spectra (cv::dft's real-input
+// layout), out = A B* / |A B*| element by element (0 where the product is 0): complex pairs
+// (Re, Im) along the rows, and in the first column (and the last, for an even width) the
+// packed column transform: real elements at its ends, pairs (Re, Im) down the rows between.
+// (One pass instead of cv::mulSpectrums and a normalisation.)
+void cross_power_ccs(const cv::Mat& a, const cv::Mat& b, cv::Mat& out) {
+  const auto pair = [](float ar, float ai, float br, float bi, float& re, float& im) {
+    re = ar * br + ai * bi;
+    im = ai * br - ar * bi;
+    const float m2 = re * re + im * im;
+    const float f = m2 > 0.0f ? 1.0f / std::sqrt(m2) : 0.0f;
+    re *= f;
+    im *= f;
+  };
+  const auto real = [](float x, float y) {
+    const float p = x * y;
+    return p > 0.0f ? 1.0f : (p < 0.0f ? -1.0f : 0.0f);
+  };
+  const int W = a.cols, H = a.rows;
+  const int pairs_end = W % 2 == 0 ? W - 1 : W;  // inner pairs at columns (1, 2), (3, 4), … < pairs_end
+  for (int y = 0; y < H; ++y) {
+    const float* pa = a.ptr<float>(y);
+    const float* pb = b.ptr<float>(y);
+    float* po = out.ptr<float>(y);
+    int x = 1;
+#if CV_SIMD128
+    const cv::v_float32x4 zero = cv::v_setzero_f32(), one = cv::v_setall_f32(1.0f);
+    for (; x + 8 < pairs_end + 1; x += 8) {  // four pairs
+      cv::v_float32x4 ar, ai, br, bi;
+      cv::v_load_deinterleave(pa + x, ar, ai);
+      cv::v_load_deinterleave(pb + x, br, bi);
+      const cv::v_float32x4 re = ar * br + ai * bi, im = ai * br - ar * bi;
+      const cv::v_float32x4 m2 = re * re + im * im;
+      const cv::v_float32x4 f = cv::v_select(m2 > zero, one / cv::v_sqrt(m2), zero);
+      cv::v_store_interleave(po + x, re * f, im * f);
+    }
+#endif
+    for (; x + 1 < pairs_end; x += 2) pair(pa[x], pa[x + 1], pb[x], pb[x + 1], po[x], po[x + 1]);
+  }
+  for (const int c : {0, W - 1}) {
+    if (c == W - 1 && W % 2 != 0) continue;
+    out.at<float>(0, c) = real(a.at<float>(0, c), b.at<float>(0, c));
+    int y = 1;
+    for (; y + 1 < H; y += 2) {
+      pair(a.at<float>(y, c), a.at<float>(y + 1, c), b.at<float>(y, c), b.at<float>(y + 1, c), out.at<float>(y, c), out.at<float>(y + 1, c));
+    }
+    if (y < H) out.at<float>(y, c) = real(a.at<float>(y, c), b.at<float>(y, c));  // (even H: the vertical Nyquist row)
+  }
+}
+
+// The `count` largest values of a CV_32FC1 surface, in (value descending, raster index
+// ascending) order: the order in which repeated cv::minMaxLoc calls would find them. One pass;
+// `top` is reused.
+void largest_values(const cv::Mat& surface, std::size_t count, std::vector<std::pair<float, int>>& top) {
+  top.clear();
+  const auto before = [](const std::pair<float, int>& a, const std::pair<float, int>& b) {
+    return a.first > b.first || (a.first == b.first && a.second < b.second);
+  };
+  float threshold = -std::numeric_limits<float>::infinity();  // the last kept value, once `count` are kept
+  const int W = surface.cols;
+  for (int y = 0; y < surface.rows; ++y) {
+    const float* row = surface.ptr<float>(y);
+    int x = 0;
+    const auto consider = [&](int at) {
+      const std::pair<float, int> c(row[at], y * W + at);
+      if (!(c.first >= threshold) && top.size() == count) return;
+      if (top.size() == count) {
+        if (!before(c, top.back())) return;
+        top.pop_back();
+      }
+      top.insert(std::upper_bound(top.begin(), top.end(), c, before), c);
+      if (top.size() == count) threshold = top.back().first;
+    };
+#if CV_SIMD128
+    for (; x + 4 <= W; x += 4) {
+      if (top.size() == count && cv::v_check_all(cv::v_load(row + x) < cv::v_setall_f32(threshold))) continue;
+      for (int l = 0; l < 4; ++l) consider(x + l);
+    }
+#endif
+    for (; x < W; ++x) consider(x);
+  }
 }
 
 }  // namespace
@@ -87,58 +188,80 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
   check::vector_size(q_h, head_joints_, f, "q_h");
   check::finite(q_h, f, "q_h");
 
-  bool kept = false;
+  bool kept = false, kept_spectrum = false;
   dq_ = q_h - previous_q_;  // same size: no allocation
   const Eigen::VectorXd& dq = dq_;
   // A step beyond 1e100 is no head turn, and its squares would overflow the sums for good.
   if (has_previous_ && dq.norm() >= params_.min_step && dq.norm() <= 1e100) {
     const cv::Size reduced(gray.cols / params_.downscale, gray.rows / params_.downscale);
-    const cv::Mat* bytes[2] = {&previous_, &gray};
-    if (window_.size() != reduced) cv::createHanningWindow(window_, reduced, CV_32F);
-    for (int i = 0; i < 2; ++i) {
+    // Zero-padded to the sizes cv::dft transforms fastest.
+    const cv::Size padded(cv::getOptimalDFTSize(reduced.width), cv::getOptimalDFTSize(reduced.height));
+    if (window_.size() != reduced) {
+      cv::createHanningWindow(window_, reduced, CV_32F);
+      has_spectrum_ = false;
+    }
+    // Windowed frame → CCS spectrum (= cv::dft of a real image), into `spectrum`; `small` keeps
+    // the reduced frame for the agreement.
+    const auto transform = [&](const cv::Mat& frame, DeepMat& small, DeepMat& spectrum) -> const cv::Mat& {
+      const cv::Mat* bytes = &frame;
       if (params_.downscale > 1) {
-        cv::resize(*bytes[i], small_[i], reduced, 0.0, 0.0, cv::INTER_AREA);
-        bytes[i] = &small_[i];
+        cv::resize(frame, small, reduced, 0.0, 0.0, cv::INTER_AREA);
+        bytes = &small;
       }
-      bytes[i]->convertTo(float_[i], CV_32F);
-      cv::multiply(float_[i], window_, float_[i]);
-      spectrum_[i].create(reduced, CV_32FC2);
-      forward_.run(float_[i], spectrum_[i], CV_HAL_DFT_COMPLEX_OUTPUT);  // = cv::dft(…, DFT_COMPLEX_OUTPUT)
-    }
-    cv::mulSpectrums(spectrum_[1], spectrum_[0], cross_, 0, true);  // F(w I_2) F(w I_1)*
-    for (int y = 0; y < cross_.rows; ++y) {
-      auto* row = cross_.ptr<cv::Vec2f>(y);
-      for (int x = 0; x < cross_.cols; ++x) {
-        const float m2 = row[x][0] * row[x][0] + row[x][1] * row[x][1];
-        row[x] = m2 > 0.0f ? row[x] * (1.0f / std::sqrt(m2)) : cv::Vec2f(0.0f, 0.0f);
+      float_.create(padded, CV_32FC1);
+      if (padded != reduced) float_.setTo(0.0f);
+      for (int y = 0; y < reduced.height; ++y) {  // w I (= convertTo, then multiply)
+        const std::uint8_t* in = bytes->ptr<std::uint8_t>(y);
+        const float* w = window_.ptr<float>(y);
+        float* out = float_.ptr<float>(y);
+        for (int x = 0; x < reduced.width; ++x) out[x] = static_cast<float>(in[x]) * w[x];
       }
-    }
-    surface_.create(reduced, CV_32FC1);
-    inverse_.run(cross_, surface_, CV_HAL_DFT_INVERSE | CV_HAL_DFT_REAL_OUTPUT | CV_HAL_DFT_SCALE);  // = cv::idft
-    surface_.copyTo(search_);
-    scratch_.create(reduced, CV_8UC1);
+      spectrum.create(padded, CV_32FC1);
+      forward_.run(float_, spectrum, 0);
+      return *bytes;
+    };
+    // Consecutive pairs share a frame: the previous frame's spectrum is kept from the last pair.
+    if (!has_spectrum_) (void)transform(previous_, small_[0], spectrum_[0]);
+    const cv::Mat& first = params_.downscale > 1 ? static_cast<const cv::Mat&>(small_[0]) : static_cast<const cv::Mat&>(previous_);
+    const cv::Mat& second = transform(gray, small_[1], spectrum_[1]);
+    cross_.create(padded, CV_32FC1);
+    cross_power_ccs(spectrum_[1], spectrum_[0], cross_);  // F(w I_2) F(w I_1)* / |…|
+    surface_.create(padded, CV_32FC1);
+    inverse_.run(cross_, surface_, CV_HAL_DFT_INVERSE | CV_HAL_DFT_SCALE);  // = cv::idft(…, DFT_REAL_OUTPUT | DFT_SCALE)
     const int W = surface_.cols, H = surface_.rows;
     const auto at = [&](int x, int y) { return static_cast<double>(surface_.at<float>((y + H) % H, (x + W) % W)); };
+    // The highest peak, then the highest outside the 5 × 5 (wrapped) neighbourhoods of those
+    // found, `peaks` times. The k-th lies among the 25 (k − 1) + 1 largest values (the larger
+    // ones are all suppressed), so one pass over the surface finds every candidate.
+    const std::size_t cells = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+    largest_values(surface_, std::min(cells, 25 * (static_cast<std::size_t>(params_.peaks) - 1) + 1), candidates_);
+    picked_.clear();
     double best = -1.0;
     cv::Point2d best_shift;
-    for (int k = 0; k < params_.peaks; ++k) {
-      double top = 0.0;
-      cv::Point p;
-      cv::minMaxLoc(search_, nullptr, &top, nullptr, &p);
-      if (!std::isfinite(top) || top <= 0.0) break;
-      for (int dy = -2; dy <= 2; ++dy) {
-        for (int dx = -2; dx <= 2; ++dx) {
-          search_.at<float>((p.y + dy + H) % H, (p.x + dx + W) % W) = -std::numeric_limits<float>::infinity();
-        }
-      }
+    for (const auto& [value, index] : candidates_) {
+      if (static_cast<int>(picked_.size()) == params_.peaks) break;
+      if (!std::isfinite(value) || value <= 0.0f) break;
+      const cv::Point p(index % W, index / W);
+      const auto near = [](int d, int n) {
+        const int m = ((d % n) + n) % n;
+        return m <= 2 || m >= n - 2;
+      };
+      bool suppressed = false;
+      for (const cv::Point& q : picked_) suppressed = suppressed || (near(p.x - q.x, W) && near(p.y - q.y, H));
+      if (suppressed) continue;
+      picked_.push_back(p);
       const cv::Point wrapped(p.x > W / 2 ? p.x - W : p.x, p.y > H / 2 ? p.y - H : p.y);
-      const double fit = agreement(*bytes[0], *bytes[1], wrapped, params_.match_tolerance, scratch_);
+      const double fit = agreement(first, second, wrapped, params_.match_tolerance);
       if (fit > best) {
         best = fit;
         best_shift = cv::Point2d(wrapped.x + subpixel(at(p.x - 1, p.y), at(p.x, p.y), at(p.x + 1, p.y)),
                                  wrapped.y + subpixel(at(p.x, p.y - 1), at(p.x, p.y), at(p.x, p.y + 1)));
       }
     }
+    // This frame's spectrum and reduced frame open the next pair.
+    std::swap(spectrum_[0], spectrum_[1]);
+    std::swap(small_[0], small_[1]);
+    has_spectrum_ = kept_spectrum = true;
     if (best >= params_.min_agreement) {
       const cv::Point2d s = best_shift * params_.downscale;
       const Eigen::Vector2d shift(s.x, s.y);
@@ -150,6 +273,7 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
       kept = true;
     }
   }
+  if (!kept_spectrum) has_spectrum_ = false;  // a skipped pair computed none for this frame
   gray.copyTo(previous_);
   previous_q_ = q_h;
   has_previous_ = true;
@@ -170,7 +294,10 @@ std::optional<Eigen::MatrixXd> ViewShiftEstimator::jacobian() const {
   return J;
 }
 
-void ViewShiftEstimator::forget_frame() { has_previous_ = false; }
+void ViewShiftEstimator::forget_frame() {
+  has_previous_ = false;
+  has_spectrum_ = false;
+}
 
 void ViewShiftEstimator::reset() {
   forget_frame();

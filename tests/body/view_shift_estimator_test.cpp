@@ -193,3 +193,61 @@ TEST(ViewShiftEstimator, CopiesAreIndependent) {
   EXPECT_NEAR(assigned.last_shift().x, want_assigned.x(), 0.3);
   EXPECT_NEAR(assigned.last_shift().y, want_assigned.y(), 0.3);
 }
+
+// Consecutive pairs share a frame, whose windowed spectrum is kept from the pair before: a
+// stream (with pairs skipped for a too small step, and a downscale) measures every pair as an
+// estimator that sees only that pair does.
+TEST(ViewShiftEstimator, AStreamMeasuresEachPairAsAFreshEstimatorDoes) {
+  Eigen::MatrixXd J(2, 2);
+  J << -400.0, 35.0, -20.0, 380.0;
+  const SlidingView world(J, 9);
+  for (const int downscale : {1, 2}) {
+    sm::ViewShiftEstimator::Params p;
+    p.downscale = downscale;
+    sm::ViewShiftEstimator stream(2, p);
+    Eigen::VectorXd q_prev;
+    cv::Mat prev;
+    int compared = 0;
+    for (int i = 0; i <= 30; ++i) {
+      // Every fifth step is too small to keep (|Δq| < min_step): the next pair must not use
+      // a spectrum of a frame it did not transform.
+      const Eigen::VectorXd q = i % 5 == 3 && i > 0 ? Eigen::VectorXd(q_prev + vec({0.001, 0.0})) : lissajous(0.1 * i);
+      const cv::Mat view = world.at(q);
+      const bool kept = stream.observe(view, q);
+      if (i > 0) {
+        sm::ViewShiftEstimator fresh(2, p);
+        fresh.observe(prev, q_prev);
+        ASSERT_EQ(fresh.observe(view, q), kept) << i;
+        if (kept) {
+          EXPECT_EQ(stream.last_shift(), fresh.last_shift()) << i;
+          EXPECT_EQ(stream.last_agreement(), fresh.last_agreement()) << i;
+          ++compared;
+        }
+      }
+      prev = view;
+      q_prev = q;
+    }
+    EXPECT_GE(compared, 20) << downscale;
+  }
+}
+
+// A frame size cv::dft transforms slowly is zero-padded to getOptimalDFTSize: 317 × 233 px
+// (prime and 233 = prime) still recovers the closed-form shift J Δq.
+TEST(ViewShiftEstimator, PadsFramesToFastTransformSizes) {
+  Eigen::MatrixXd J(2, 2);
+  J << -400.0, 35.0, -20.0, 380.0;
+  const SlidingView world(J, 5);
+  sm::ViewShiftEstimator est(2);
+  int kept = 0;
+  for (int i = 0; i <= 25; ++i) {
+    const Eigen::VectorXd q = lissajous(0.1 * i);
+    const cv::Mat view = world.at(q)(cv::Rect(2, 3, 317, 233)).clone();
+    if (est.observe(view, q)) {
+      const Eigen::Vector2d want = J * (q - lissajous(0.1 * (i - 1)));
+      EXPECT_NEAR(est.last_shift().x, want.x(), 0.3) << i;
+      EXPECT_NEAR(est.last_shift().y, want.y(), 0.3) << i;
+      ++kept;
+    }
+  }
+  EXPECT_GT(kept, 20);
+}

@@ -11,6 +11,8 @@
 
 #include <cstddef>
 #include <optional>
+#include <utility>
+#include <vector>
 
 namespace sensorimotor {
 namespace detail {
@@ -64,8 +66,12 @@ class DftPlan {
 /// kept and every direction of the head moved: λ_min(Σ Δq_h Δq_hᵀ) ≥ min_step².
 ///
 /// The model ignores parallax and lens distortion; it is exact for a view that slides over a
-/// planar scene (the testbed). Cost per kept pair: three DFTs of the reduced frame (1.6 ms
-/// at 320×240, BM_ViewShiftPair). downscale = 1 by default: on the testbed with the arm moving,
+/// planar scene (the testbed). The frames are zero-padded to cv::getOptimalDFTSize and
+/// transformed as real images (CCS-packed spectra); consecutive kept pairs share a frame, whose
+/// spectrum is kept, so a pair costs one forward and one inverse DFT (0.81 ms at 320×240,
+/// BM_ViewShiftPair); the candidates come from one pass over r (the k-th peak lies among its
+/// 25 (k − 1) + 1 largest values), and the agreement is counted on every other row.
+/// downscale = 1 by default: on the testbed with the arm moving,
 /// 2 or 4 left J_x_qh 6–10 % off (the arm's peak is no longer told apart), 1 within 0.2 %.
 /// Units: s px of the full frame; Δq_h posture units (rad on the testbed).
 ///
@@ -127,7 +133,10 @@ class ViewShiftEstimator {
   DeepMat previous_;  // last frame, full size, CV_8UC1
   Eigen::VectorXd previous_q_, dq_;
   bool has_previous_ = false;
-  DeepMat small_[2], float_[2], window_, spectrum_[2], cross_, surface_, search_, scratch_;
+  bool has_spectrum_ = false;  // spectrum_[0] and small_[0] are those of previous_
+  DeepMat small_[2], float_, window_, spectrum_[2], cross_, surface_;
+  std::vector<std::pair<float, int>> candidates_;  // the largest values of surface_ (value, raster index)
+  std::vector<cv::Point> picked_;                  // the peaks found
   detail::DftPlan forward_, inverse_;
   Eigen::MatrixXd sum_sq_;  // Σ s Δqᵀ, 2 × n_h
   Eigen::MatrixXd sum_qq_;  // Σ Δq Δqᵀ, n_h × n_h
