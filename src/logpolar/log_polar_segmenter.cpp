@@ -59,7 +59,7 @@ LogPolarSegmenter::LogPolarSegmenter(const Params& params, detail::RowSplitPath 
   cos_.resize(static_cast<std::size_t>(nt));
   sin_.resize(static_cast<std::size_t>(nt));
   if (gather_) {
-    for (auto* v : {&gather_offset_, &gather_below_, &gather_right_, &gather_w_top_, &gather_w_bottom_}) v->assign(cells, 0);
+    for (auto* v : {&gather_offset_, &gather_below_, &gather_bottom_, &gather_right_, &gather_w_top_, &gather_w_bottom_}) v->assign(cells, 0);
     gather_valid_.assign(static_cast<std::size_t>(stride_), 0);
   }
   for (int j = 0; j < nt; ++j) {
@@ -168,6 +168,7 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
         const std::size_t at = k / static_cast<std::size_t>(nt) * static_cast<std::size_t>(stride_) + k % static_cast<std::size_t>(nt);
         gather_offset_[at] = taps_[k].offset;
         gather_below_[at] = taps_[k].below;
+        gather_bottom_[at] = taps_[k].offset + taps_[k].below;
       }
     }
   }
@@ -211,6 +212,7 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
     a.stride = stride_;
     a.offset = gather_offset_.data();
     a.below = gather_below_.data();
+    a.bottom = gather_bottom_.data();
     a.right = gather_right_.data();
     a.w_top = gather_w_top_.data();
     a.w_bottom = gather_w_bottom_.data();
@@ -467,6 +469,11 @@ void LogPolarSegmenter::split_channels() {
   }
 }
 
+void LogPolarSegmenter::clear_span(int y, int xa, int xb) {
+  std::memset(blob_.mask.ptr<std::uint8_t>(y) + xa, 0, static_cast<std::size_t>(xb - xa));
+  std::memset(crop_.ptr<std::uint8_t>(y) + 3 * xa, 0, static_cast<std::size_t>(3 * (xb - xa)));
+}
+
 // The star-shaped polygon of the border → mask (even-odd scanline fill at pixel centres),
 // bounding box, area and I_b.
 void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
@@ -478,12 +485,9 @@ void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
     blob_.mask.setTo(0);
     crop_.create(frame.size(), CV_8UC3);
     crop_.setTo(0);
-    cleared_ = cv::Rect();
-  } else if (!cleared_.empty()) {
-    for (int y = cleared_.y; y < cleared_.y + cleared_.height; ++y) {
-      std::memset(blob_.mask.ptr<std::uint8_t>(y) + cleared_.x, 0, static_cast<std::size_t>(cleared_.width));
-      std::memset(crop_.ptr<std::uint8_t>(y) + 3 * cleared_.x, 0, static_cast<std::size_t>(3 * cleared_.width));
-    }
+    spans_.clear();
+    spans_.reserve(static_cast<std::size_t>(4 * h));
+    new_spans_.reserve(static_cast<std::size_t>(4 * h));
   }
 
   const double cx = blob_.centre.x, cy = blob_.centre.y;
@@ -504,6 +508,7 @@ void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
     return edges_[static_cast<std::size_t>(a)].y_first < edges_[static_cast<std::size_t>(b)].y_first;
   });
   int y_lo = h, y_hi = -1, x_lo = w, x_hi = -1, area = 0;
+  new_spans_.clear();
   active_.clear();
   std::size_t next = 0;
   const int y_start = std::max(0, edges_[static_cast<std::size_t>(order_[0])].y_first);
@@ -523,14 +528,11 @@ void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
       crossings_.push_back(e.x0 + (y - e.y0) * (e.x1 - e.x0) / (e.y1 - e.y0));
     }
     std::sort(crossings_.begin(), crossings_.end());
-    std::uint8_t* row = blob_.mask.ptr<std::uint8_t>(y);
     for (std::size_t p = 0; p + 1 < crossings_.size(); p += 2) {
       const int xa = std::max(0, static_cast<int>(std::ceil(crossings_[p])));
       const int xb = std::min(w, static_cast<int>(std::ceil(crossings_[p + 1])));
       if (xa >= xb) continue;
-      std::memset(row + xa, 255, static_cast<std::size_t>(xb - xa));
-      std::memcpy(crop_.ptr<std::uint8_t>(y) + 3 * xa, frame.ptr<std::uint8_t>(y) + 3 * xa,
-                  static_cast<std::size_t>(3 * (xb - xa)));
+      new_spans_.push_back({y, xa, xb});
       area += xb - xa;
       x_lo = std::min(x_lo, xa);
       x_hi = std::max(x_hi, xb - 1);
@@ -538,9 +540,27 @@ void LogPolarSegmenter::rasterise(const cv::Mat& frame) {
       y_hi = std::max(y_hi, y);
     }
   }
+  // The last blob's spans are cleared where the new blob does not cover them (consecutive
+  // blobs mostly overlap: far less to clear than the last box), then the new spans written.
+  // Both lists are sorted by row, then by x, and disjoint within a row.
+  std::size_t n = 0;
+  for (const Span& old : spans_) {
+    while (n < new_spans_.size() && (new_spans_[n].y < old.y || (new_spans_[n].y == old.y && new_spans_[n].xb <= old.xa))) ++n;
+    int x = old.xa;
+    for (std::size_t m = n; x < old.xb && m < new_spans_.size() && new_spans_[m].y == old.y && new_spans_[m].xa < old.xb; ++m) {
+      if (new_spans_[m].xa > x) clear_span(old.y, x, new_spans_[m].xa);
+      x = std::max(x, new_spans_[m].xb);
+    }
+    if (x < old.xb) clear_span(old.y, x, old.xb);
+  }
+  for (const Span& sp : new_spans_) {
+    std::memset(blob_.mask.ptr<std::uint8_t>(sp.y) + sp.xa, 255, static_cast<std::size_t>(sp.xb - sp.xa));
+    std::memcpy(crop_.ptr<std::uint8_t>(sp.y) + 3 * sp.xa, frame.ptr<std::uint8_t>(sp.y) + 3 * sp.xa,
+                static_cast<std::size_t>(3 * (sp.xb - sp.xa)));
+  }
+  std::swap(spans_, new_spans_);
   blob_.area = area;
   blob_.bbox = area > 0 ? cv::Rect(x_lo, y_lo, x_hi - x_lo + 1, y_hi - y_lo + 1) : cv::Rect();
-  cleared_ = blob_.bbox;
   // I_b: the frame inside the box, black outside the mask (a view of the reused buffer).
   blob_.image = area > 0 ? crop_(blob_.bbox) : crop_(cv::Rect(0, 0, 0, 0));
 }

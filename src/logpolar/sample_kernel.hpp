@@ -17,6 +17,7 @@ struct GatherSampleArgs {
   int rho_bins, theta_bins, stride;
   const std::int32_t* offset;
   const std::int32_t* below;
+  const std::int32_t* bottom;  // offset + below
   const std::int32_t* right;
   const std::int32_t* w_top;
   const std::int32_t* w_bottom;

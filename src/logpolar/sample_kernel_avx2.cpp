@@ -15,14 +15,15 @@
 namespace sensorimotor::detail {
 namespace {
 
-void write_display(const GatherSampleArgs& a, int i, int j0, const std::uint32_t* packed) {
-  const int lanes = a.theta_bins - j0 < 8 ? a.theta_bins - j0 : 8;
-  std::uint8_t* out = a.display + static_cast<std::size_t>(j0) * a.display_row + 3 * static_cast<std::size_t>(i);
-  // Four bytes a sample, the fourth overwritten by bin i + 1 later; three for the last bin.
-  if (i + 1 < a.rho_bins) {
-    for (int l = 0; l < lanes; ++l, out += a.display_row) std::memcpy(out, packed + l, 4);
+// Four bytes a sample, the fourth overwritten by bin i + 1 later; three for the last bin.
+inline void write_display(std::uint8_t* display, std::size_t display_row, int rho_bins, int theta_bins, int i, int j0,
+                          const std::uint32_t* packed) {
+  const int lanes = theta_bins - j0 < 8 ? theta_bins - j0 : 8;
+  std::uint8_t* out = display + static_cast<std::size_t>(j0) * display_row + 3 * static_cast<std::size_t>(i);
+  if (i + 1 < rho_bins) {
+    for (int l = 0; l < lanes; ++l, out += display_row) std::memcpy(out, packed + l, 4);
   } else {
-    for (int l = 0; l < lanes; ++l, out += a.display_row) {
+    for (int l = 0; l < lanes; ++l, out += display_row) {
       std::memcpy(out, packed + l, 2);
       out[2] = static_cast<std::uint8_t>(packed[l] >> 16);
     }
@@ -78,15 +79,37 @@ __attribute__((target("avx2"))) void sample_gather_avx2(const GatherSampleArgs& 
   const __m256 zero = _mm256_setzero_ps();
   const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
   alignas(32) std::uint32_t packed[8];
-  alignas(32) std::int32_t top[8], bottom[8];
+  alignas(32) std::int32_t top_live[8], bottom_live[8];
+  // (Locals: the stores below could alias the argument block for the compiler.)
+  const std::uint8_t* const origin = a.origin;
+  const std::int32_t* const offset = a.offset;
+  const std::int32_t* const below = a.bottom;
+  const std::int32_t* const w_top = a.w_top;
+  const std::int32_t* const w_bottom = a.w_bottom;
+  float* const planes[5] = {a.planes[0], a.planes[1], a.planes[2], a.planes[3], a.planes[4]};
+  const bool rectify = a.rectify;
+  std::uint8_t* const display = a.display;
+  const std::size_t display_row = a.display_row;
+  const int rho_bins = a.rho_bins, theta_bins = a.theta_bins;
+  const std::size_t stride = static_cast<std::size_t>(a.stride);
   // Eight neighbouring rays from the centre outward: their samples lie close together.
-  for (int j0 = 0; j0 < a.theta_bins; j0 += 8) {
+  for (int j0 = 0; j0 < theta_bins; j0 += 8) {
     const __m256i valid = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a.valid + j0));
-    for (int i = 0; i < a.rho_bins; ++i) {
-      const std::size_t k = static_cast<std::size_t>(i) * static_cast<std::size_t>(a.stride) + static_cast<std::size_t>(j0);
+    for (int i = 0; i < rho_bins; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i) * stride + static_cast<std::size_t>(j0);
       const __m256i live = _mm256_cmpgt_epi32(valid, _mm256_set1_epi32(i));
-      const __m256i o00 = load_live(a.offset + k, live);
-      const __m256i o10 = _mm256_add_epi32(o00, load_live(a.below + k, live));  // the larger
+      // Dead lanes (beyond a row's valid bins) read the centre with weight 0.
+      const bool all_live = _mm256_movemask_epi8(live) == -1;
+      const std::int32_t* top = offset + k;
+      const std::int32_t* bottom = below + k;
+      __m256i o10 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bottom));  // the larger offset
+      if (!all_live) {
+        o10 = _mm256_and_si256(o10, live);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(top_live), load_live(top, live));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(bottom_live), o10);
+        top = top_live;
+        bottom = bottom_live;
+      }
       __m256i v[3];
       if (_mm256_movemask_epi8(_mm256_cmpgt_epi32(o10, limit)) != 0) {
         // An 8-byte read (or a dead lane's read at the centre) would pass the frame's last byte.
@@ -100,17 +123,15 @@ __attribute__((target("avx2"))) void sample_gather_avx2(const GatherSampleArgs& 
         }
         for (int c = 0; c < 3; ++c) v[c] = _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes[c]));
       } else {
-        _mm256_store_si256(reinterpret_cast<__m256i*>(top), o00);
-        _mm256_store_si256(reinterpret_cast<__m256i*>(bottom), o10);
         // Weights per lane layout of blend4: (A, A, B, B | C, C, D, D) and (A, B, ·, · | C, D, ·, ·).
-        const __m256i wt = load_live(a.w_top + k, live), wb = load_live(a.w_bottom + k, live);
+        const __m256i wt = load_live(w_top + k, live), wb = load_live(w_bottom + k, live);
         const __m256i dup_lo = _mm256_setr_epi32(0, 0, 1, 1, 2, 2, 3, 3), dup_hi = _mm256_setr_epi32(4, 4, 5, 5, 6, 6, 7, 7);
         const __m256i pair_lo = _mm256_setr_epi32(0, 1, 0, 0, 2, 3, 0, 0), pair_hi = _mm256_setr_epi32(4, 5, 0, 0, 6, 7, 0, 0);
         __m256i bg0 = _mm256_setzero_si256(), bg1 = bg0, r0 = bg0, r1 = bg0;
-        blend4(load4x8(a.origin, top), _mm256_permutevar8x32_epi32(wt, dup_lo), _mm256_permutevar8x32_epi32(wt, pair_lo), bg0, r0);
-        blend4(load4x8(a.origin, top + 4), _mm256_permutevar8x32_epi32(wt, dup_hi), _mm256_permutevar8x32_epi32(wt, pair_hi), bg1, r1);
-        blend4(load4x8(a.origin, bottom), _mm256_permutevar8x32_epi32(wb, dup_lo), _mm256_permutevar8x32_epi32(wb, pair_lo), bg0, r0);
-        blend4(load4x8(a.origin, bottom + 4), _mm256_permutevar8x32_epi32(wb, dup_hi), _mm256_permutevar8x32_epi32(wb, pair_hi), bg1, r1);
+        blend4(load4x8(origin, top), _mm256_permutevar8x32_epi32(wt, dup_lo), _mm256_permutevar8x32_epi32(wt, pair_lo), bg0, r0);
+        blend4(load4x8(origin, top + 4), _mm256_permutevar8x32_epi32(wt, dup_hi), _mm256_permutevar8x32_epi32(wt, pair_hi), bg1, r1);
+        blend4(load4x8(origin, bottom), _mm256_permutevar8x32_epi32(wb, dup_lo), _mm256_permutevar8x32_epi32(wb, pair_lo), bg0, r0);
+        blend4(load4x8(origin, bottom + 4), _mm256_permutevar8x32_epi32(wb, dup_hi), _mm256_permutevar8x32_epi32(wb, pair_hi), bg1, r1);
         // bg0 = b0 g0 b1 g1 | b2 g2 b3 g3, bg1 the same for 4–7; r0 = r0 r1 · · | r2 r3 · ·.
         const __m256 f0 = _mm256_castsi256_ps(bg0), f1 = _mm256_castsi256_ps(bg1);
         v[0] = _mm256_permute4x64_epi64(_mm256_castps_si256(_mm256_shuffle_ps(f0, f1, 0x88)), 0xD8);
@@ -132,13 +153,13 @@ __attribute__((target("avx2"))) void sample_gather_avx2(const GatherSampleArgs& 
                                                    _mm256_mul_ps(_mm256_and_ps(_mm256_sub_ps(vr, vg), abs_mask), half)),
                                      vb)};
       for (int c = 0; c < 4; ++c) {
-        if (a.rectify) out[c] = _mm256_max_ps(out[c], zero);
-        _mm256_storeu_ps(a.planes[c] + k, out[c]);
+        if (rectify) out[c] = _mm256_max_ps(out[c], zero);
+        _mm256_storeu_ps(planes[c] + k, out[c]);
       }
-      _mm256_storeu_ps(a.planes[4] + k, _mm256_mul_ps(_mm256_add_ps(_mm256_add_ps(vr, vg), vb), third));
+      _mm256_storeu_ps(planes[4] + k, _mm256_mul_ps(_mm256_add_ps(_mm256_add_ps(vr, vg), vb), third));
       const __m256i bgr = _mm256_or_si256(_mm256_or_si256(coarse[0], _mm256_slli_epi32(coarse[1], 8)), _mm256_slli_epi32(coarse[2], 16));
       _mm256_store_si256(reinterpret_cast<__m256i*>(packed), bgr);
-      write_display(a, i, j0, packed);
+      write_display(display, display_row, rho_bins, theta_bins, i, j0, packed);
     }
   }
 }

@@ -340,3 +340,28 @@ TEST(LogPolarSegmenter, APathThisBuildOrCpuLacksThrows) {
   }
   EXPECT_NO_THROW(sm::LogPolarSegmenter(sm::LogPolarSegmenter::Params{}, sm::detail::RowSplitPath::baseline));
 }
+
+// Each blob's mask and I_b are written over the last blob's, whose pixels outside the new one
+// are cleared: along a run of moving centres and changing frames, every blob equals the blob
+// a fresh segmenter finds on the same frame and centre.
+TEST(LogPolarSegmenter, EachBlobOverwritesTheLastExactly) {
+  cv::RNG rng(7);
+  sm::LogPolarSegmenter seg;
+  for (int k = 0; k < 40; ++k) {
+    const cv::Point2d c(rng.uniform(20.0, 300.0), rng.uniform(20.0, 220.0));
+    const double radius = rng.uniform(8.0, 60.0);
+    const tb::MovingShapes scene({320, 240}, static_cast<std::uint64_t>(k % 3 + 1),
+                                 {tb::Shape::disk(c, radius, cv::Scalar(30, 30 + 5 * k, 220))});
+    const cv::Mat frame = scene.render(0.0);
+    const cv::Point2d at = k % 4 == 0 ? cv::Point2d(rng.uniform(0.0, 319.0), rng.uniform(0.0, 239.0)) : c;
+    const sm::LogPolarBlob& blob = seg.segment(frame, at);
+    sm::LogPolarSegmenter fresh;
+    const sm::LogPolarBlob& want = fresh.segment(frame, at);
+    ASSERT_EQ(cv::norm(blob.mask, want.mask, cv::NORM_INF), 0.0) << k;
+    ASSERT_EQ(blob.bbox, want.bbox) << k;
+    ASSERT_EQ(blob.image.size(), want.image.size()) << k;
+    if (!want.image.empty()) {
+      ASSERT_EQ(cv::norm(blob.image, want.image, cv::NORM_INF), 0.0) << k;
+    }
+  }
+}

@@ -130,7 +130,7 @@ class LogPolarSegmenter {
   detail::RowSplitPath path_;
   bool gather_ = false;  // the AVX2 sampler runs (path_ is not baseline)
   // Its taps, cell i · stride + j (see src/logpolar/sample_kernel.hpp), and valid bins per row.
-  std::vector<std::int32_t> gather_offset_, gather_below_, gather_right_, gather_w_top_, gather_w_bottom_, gather_valid_;
+  std::vector<std::int32_t> gather_offset_, gather_below_, gather_bottom_, gather_right_, gather_w_top_, gather_w_bottom_, gather_valid_;
   double xi_step_ = 0.0;
   int stride_ = 0;                   // n_θ rounded up to a multiple of detail::kRowSplitBlock
   std::vector<Tap> taps_;            // n_θ × n_ρ, row θ_j then bin ρ_i
@@ -155,7 +155,11 @@ class LogPolarSegmenter {
   std::vector<int> active_;
   std::vector<double> crossings_;
   cv::Mat crop_;                     // frame-size buffer behind blob_.image (I_b at frame coordinates)
-  cv::Rect cleared_;                 // the part of blob_.mask that may hold 255
+  struct Span {
+    int y, xa, xb;  // pixels xa ≤ x < xb of row y
+  };
+  std::vector<Span> spans_, new_spans_;  // the last blob's mask rows (the only 255s), the new one's
+  void clear_span(int y, int xa, int xb);
   LogPolarBlob blob_;
 };
 
