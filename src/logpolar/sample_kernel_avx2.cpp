@@ -1,7 +1,9 @@
-// The log-polar sampler by AVX2 gathers (see sample_kernel.hpp), chosen at run time when the
-// CPU has AVX2. Eight θ rows of one ρ bin per step: the four pixels of each sample are
-// gathered as 32-bit words (b, g, r and one byte more), their b, g and r paired as 16-bit
-// words and blended by two pairwise multiply-adds with the packed 5-bit weights.
+// The log-polar sampler for AVX2 (see sample_kernel.hpp), chosen at run time when the CPU
+// has AVX2. Eight neighbouring θ rows of one ρ bin per step: one 8-byte load per pixel row of
+// each sample (its left and right pixel, b g r b g r · ·), a byte shuffle into 16-bit (left,
+// right) pairs per colour, pairwise multiply-adds with the packed 5-bit weights of each row,
+// and the five channels of opponent() computed in the same registers. (vpgatherdd of 32-bit
+// words was tried first: the gathers alone cost more than the whole sampler does now.)
 #include "sample_kernel.hpp"
 
 #include "../common/isa_x86.hpp"
@@ -34,16 +36,6 @@ inline void write_display(std::uint8_t* display, std::size_t display_row, int rh
 
 SM_AVX2 __m256i load_live(const std::int32_t* p, __m256i live) {
   return _mm256_and_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)), live);
-}
-
-// acc_c += w · (x_c of the left pixel, x_c of the right pixel) for x = b, g, r of one pixel row.
-SM_AVX2 void blend_row(__m256i left, __m256i right, __m256i w, __m256i acc[3]) {
-  const __m256i low_bytes = _mm256_set1_epi32(0x00FF00FF);
-  const __m256i bg = _mm256_blend_epi16(left, _mm256_slli_epi32(right, 16), 0xAA);  // bytes b0 g0 b1 g1
-  const __m256i rx = _mm256_blend_epi16(_mm256_srli_epi32(left, 16), right, 0xAA);  // bytes r0 · r1 ·
-  acc[0] = _mm256_add_epi32(acc[0], _mm256_madd_epi16(_mm256_and_si256(bg, low_bytes), w));
-  acc[1] = _mm256_add_epi32(acc[1], _mm256_madd_epi16(_mm256_srli_epi16(bg, 8), w));
-  acc[2] = _mm256_add_epi32(acc[2], _mm256_madd_epi16(_mm256_and_si256(rx, low_bytes), w));
 }
 
 // Four 8-byte loads at `at[0..3]` from `base` as one register (two 128-bit halves).
