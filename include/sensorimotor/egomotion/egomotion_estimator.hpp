@@ -123,12 +123,7 @@ class EgomotionEstimator {
     double score = 0.0;
   };
 
-  [[nodiscard]] double weight(double r, double scale) const {
-    if (p_.loss == Loss::least_squares || !(scale > 0.0)) return 1.0;
-    const double z = std::abs(r) / (p_.loss_constant * scale);
-    if (p_.loss == Loss::huber) return z <= 1.0 ? 1.0 : 1.0 / z;
-    return 1.0 / (1.0 + z * z);
-  }
+
   // Median of the first n values of `values` (reorders them).
   static double median(std::vector<double>& values, std::size_t n) {
     if (n == 0) return 0.0;
@@ -149,8 +144,27 @@ class EgomotionEstimator {
     for (std::size_t i = 0; i < n; ++i) abs_[i] = std::abs(e_[i]);
     return 1.4826 * median(abs_, n);
   }
+  // The IRLS weights wᵢ of the loss at eᵢ / (c s): 1 (least squares), min(1, 1/z) (Huber),
+  // 1/(1 + z²) (Cauchy), z = |eᵢ| / (c s); one loop the compiler vectorises, with the
+  // division by c s taken out as a multiplication by its inverse.
   void reweight(double scale) {
-    for (std::size_t i = 0; i < P_->size(); ++i) w_[i] = weight(e_[i], scale);
+    const std::size_t n = P_->size();
+    double* w = w_.data();
+    const double* e = e_.data();
+    if (p_.loss == Loss::least_squares || !(scale > 0.0)) {
+      std::fill(w, w + n, 1.0);
+      return;
+    }
+    const double inv = 1.0 / (p_.loss_constant * scale);
+    if (p_.loss == Loss::huber) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const double z = std::abs(e[i]) * inv;
+        w[i] = z <= 1.0 ? 1.0 : 1.0 / z;
+      }
+      return;
+    }
+    const double inv2 = inv * inv;
+    for (std::size_t i = 0; i < n; ++i) w[i] = 1.0 / (1.0 + e[i] * e[i] * inv2);
   }
   double weighted_cost() const {
     double cost = 0.0;
@@ -252,17 +266,37 @@ inline void EgomotionEstimator::fit_general(Fit& fit, int iterations) {
     const Eigen::Vector3d a = std::abs(fit.T.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     const Eigen::Vector3d b1 = fit.T.cross(a).normalized(), b2 = fit.T.cross(b1);
     Eigen::Matrix<double, 5, 5> H = Eigen::Matrix<double, 5, 5>::Zero();
-    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero(), J;
+    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
     double cost = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double w = weight(e_[i], scale);
-      w_[i] = w;
-      cost += w * e_[i] * e_[i];
-      const Eigen::Vector3d& P = (*P_)[i];
-      const Eigen::Vector3d d = c_[i] + fit.Omega - P.dot(fit.Omega) * P;  // ∂eᵢ/∂T
-      J << d.dot(b1), d.dot(b2), fit.T - P.dot(fit.T) * P;                 // and ∂eᵢ/∂Ω
-      H.noalias() += w * J * J.transpose();
-      g.noalias() += (w * e_[i]) * J;
+    reweight(scale);
+    {
+      // H = Σ wᵢ Jᵢ Jᵢᵀ (its lower triangle, which the LDLT below reads) and g = Σ wᵢ eᵢ Jᵢ,
+      // Jᵢ = (dᵢ·b₁, dᵢ·b₂, tᵢ) with dᵢ = ∂eᵢ/∂T = cᵢ + Ω − (P̂ᵢ·Ω) P̂ᵢ and
+      // tᵢ = ∂eᵢ/∂Ω = T − (P̂ᵢ·T) P̂ᵢ; in scalars, so that the 20 sums stay in registers.
+      double h[15] = {}, gs[5] = {};
+      const double Ox = fit.Omega.x(), Oy = fit.Omega.y(), Oz = fit.Omega.z();
+      const double Tx = fit.T.x(), Ty = fit.T.y(), Tz = fit.T.z();
+      for (std::size_t i = 0; i < n; ++i) {
+        const double w = w_[i], e = e_[i];
+        cost += w * e * e;
+        const Eigen::Vector3d& P = (*P_)[i];
+        const Eigen::Vector3d& c = c_[i];
+        const double po = P.x() * Ox + P.y() * Oy + P.z() * Oz, pt = P.x() * Tx + P.y() * Ty + P.z() * Tz;
+        const double dx = c.x() + Ox - po * P.x(), dy = c.y() + Oy - po * P.y(), dz = c.z() + Oz - po * P.z();
+        const double J[5] = {dx * b1.x() + dy * b1.y() + dz * b1.z(), dx * b2.x() + dy * b2.y() + dz * b2.z(),
+                             Tx - pt * P.x(), Ty - pt * P.y(), Tz - pt * P.z()};
+        int k = 0;
+        for (int r = 0; r < 5; ++r) {
+          const double wr = w * J[r];
+          for (int col = 0; col <= r; ++col) h[k++] += wr * J[col];
+          gs[r] += w * e * J[r];
+        }
+      }
+      int k = 0;
+      for (int r = 0; r < 5; ++r) {
+        for (int col = 0; col <= r; ++col) H(r, col) = h[k++];
+        g[r] = gs[r];
+      }
     }
     if (!(cost > 0.0)) {
       fit.converged = true;
@@ -282,9 +316,12 @@ inline void EgomotionEstimator::fit_general(Fit& fit, int iterations) {
       const Eigen::Vector3d T = (fit.T + step[0] * b1 + step[1] * b2).normalized();
       const Eigen::Vector3d Omega = fit.Omega + step.tail<3>();
       double trial = 0.0;
+      const double ot = Omega.dot(T);
       for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Vector3d& P = (*P_)[i];
-        const double e = T.dot(c_[i]) + Omega.dot(T) - P.dot(Omega) * P.dot(T);
+        const Eigen::Vector3d& c = c_[i];
+        const double e = (T.x() * c.x() + T.y() * c.y() + T.z() * c.z()) + ot -
+                         (P.x() * Omega.x() + P.y() * Omega.y() + P.z() * Omega.z()) * (P.x() * T.x() + P.y() * T.y() + P.z() * T.z());
         trial_[i] = e;
         trial += w_[i] * e * e;
       }
@@ -316,14 +353,27 @@ inline EgomotionEstimator::Fit EgomotionEstimator::fit_planar() {
   for (int it = 0; it < p_.max_iterations; ++it) {
     fit.iterations = it + 1;
     // Weighted moments: eᵢ = u·cᵢ + ω gᵢ, gᵢ = −P̂ᵢz (u·p̂ᵢ), u = (cos φ, sin φ).
-    Eigen::Matrix2d C = Eigen::Matrix2d::Zero(), G = Eigen::Matrix2d::Zero(), X = Eigen::Matrix2d::Zero();
+    // (In scalars, so that the sums stay in registers.)
+    double cxx = 0, cxy = 0, cyy = 0, gxx = 0, gxy = 0, gyy = 0, xxx = 0, xxy = 0, xyx = 0, xyy = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3d& P = (*P_)[i];
-      const Eigen::Vector2d c = c_[i].head<2>(), p = P.head<2>();
-      C.noalias() += w_[i] * c * c.transpose();
-      G.noalias() += (w_[i] * P.z() * P.z()) * p * p.transpose();
-      X.noalias() -= (w_[i] * P.z()) * c * p.transpose();
+      const double w = w_[i], c0 = c_[i].x(), c1 = c_[i].y(), p0 = P.x(), p1 = P.y();
+      cxx += w * c0 * c0;
+      cxy += w * c0 * c1;
+      cyy += w * c1 * c1;
+      const double wg = w * P.z() * P.z(), wx = w * P.z();
+      gxx += wg * p0 * p0;
+      gxy += wg * p0 * p1;
+      gyy += wg * p1 * p1;
+      xxx -= wx * c0 * p0;
+      xxy -= wx * c0 * p1;
+      xyx -= wx * c1 * p0;
+      xyy -= wx * c1 * p1;
     }
+    Eigen::Matrix2d C, G, X;
+    C << cxx, cxy, cxy, cyy;
+    G << gxx, gxy, gxy, gyy;
+    X << xxx, xxy, xyx, xyy;
     const Eigen::Matrix2d Xs = 0.5 * (X + X.transpose());
     const auto reduced = [&](double angle, double& w_z) {
       const Eigen::Vector2d u(std::cos(angle), std::sin(angle));
@@ -345,16 +395,22 @@ inline EgomotionEstimator::Fit EgomotionEstimator::fit_planar() {
     // Gauss–Newton on (φ, ω) with these weights.
     for (int gn = 0; gn < 8; ++gn) {
       const Eigen::Vector2d u(std::cos(new_phi), std::sin(new_phi)), v(-u.y(), u.x());
-      Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
-      Eigen::Vector2d g = Eigen::Vector2d::Zero();
+      double h00 = 0, h01 = 0, h11 = 0, g0 = 0, g1 = 0;
       for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Vector3d& P = (*P_)[i];
-        const Eigen::Vector2d c = c_[i].head<2>(), p = P.head<2>();
-        const double e = u.dot(c) - new_omega * P.z() * u.dot(p);
-        const Eigen::Vector2d J(v.dot(c) - new_omega * P.z() * v.dot(p), -P.z() * u.dot(p));
-        H.noalias() += w_[i] * J * J.transpose();
-        g.noalias() += w_[i] * e * J;
+        const double c0 = c_[i].x(), c1 = c_[i].y(), p0 = P.x(), p1 = P.y(), w = w_[i];
+        const double up = u.x() * p0 + u.y() * p1, vp = v.x() * p0 + v.y() * p1;
+        const double e = (u.x() * c0 + u.y() * c1) - new_omega * P.z() * up;
+        const double J0 = (v.x() * c0 + v.y() * c1) - new_omega * P.z() * vp, J1 = -P.z() * up;
+        h00 += w * J0 * J0;
+        h01 += w * J0 * J1;
+        h11 += w * J1 * J1;
+        g0 += w * e * J0;
+        g1 += w * e * J1;
       }
+      Eigen::Matrix2d H;
+      H << h00, h01, h01, h11;
+      const Eigen::Vector2d g(g0, g1);
       const Eigen::FullPivLU<Eigen::Matrix2d> lu(H);
       if (lu.rank() < 2) break;
       const Eigen::Vector2d step = -lu.solve(g);
