@@ -103,15 +103,27 @@ void cross_power_ccs(const cv::Mat& a, const cv::Mat& b, cv::Mat& out) {
 }
 
 // The `count` largest values of a CV_32FC1 surface, in (value descending, raster index
-// ascending) order: the order in which repeated cv::minMaxLoc calls would find them. One pass;
-// `top` is reused.
+// ascending) order: the order in which repeated cv::minMaxLoc calls would find them. One pass
+// keeping a sorted list for the few candidates of the usual `peaks`; a partial sort of every
+// value for many (the list's insertions would cost count² then). `top` is reused.
 void largest_values(const cv::Mat& surface, std::size_t count, std::vector<std::pair<float, int>>& top) {
   top.clear();
   const auto before = [](const std::pair<float, int>& a, const std::pair<float, int>& b) {
     return a.first > b.first || (a.first == b.first && a.second < b.second);
   };
-  float threshold = -std::numeric_limits<float>::infinity();  // the last kept value, once `count` are kept
   const int W = surface.cols;
+  if (count > 256) {
+    for (int y = 0; y < surface.rows; ++y) {
+      const float* row = surface.ptr<float>(y);
+      for (int x = 0; x < W; ++x) {  // (a NaN, which the DFT of finite pixels cannot give, as −∞: a strict order)
+        top.emplace_back(std::isnan(row[x]) ? -std::numeric_limits<float>::infinity() : row[x], y * W + x);
+      }
+    }
+    std::partial_sort(top.begin(), top.begin() + static_cast<std::ptrdiff_t>(count), top.end(), before);
+    top.resize(count);
+    return;
+  }
+  float threshold = -std::numeric_limits<float>::infinity();  // the last kept value, once `count` are kept
   for (int y = 0; y < surface.rows; ++y) {
     const float* row = surface.ptr<float>(y);
     int x = 0;

@@ -251,3 +251,28 @@ TEST(ViewShiftEstimator, PadsFramesToFastTransformSizes) {
   }
   EXPECT_GT(kept, 20);
 }
+
+// The candidate peaks come from the surface's largest values: kept in a sorted list for up
+// to 11 peaks (256 candidates), by a partial sort beyond. Either way, on a view with one
+// translation every pair measures the closed-form shift J Δq.
+TEST(ViewShiftEstimator, FewAndManyCandidatePeaksMeasureTheSameShift) {
+  Eigen::MatrixXd J(2, 2);
+  J << -400.0, 35.0, -20.0, 380.0;
+  const SlidingView world(J, 6);
+  for (const int peaks : {1, 4, 11, 12, 40}) {
+    sm::ViewShiftEstimator::Params p;
+    p.peaks = peaks;
+    sm::ViewShiftEstimator est(2, p);
+    int kept = 0;
+    for (int i = 0; i <= 12; ++i) {
+      const Eigen::VectorXd q = lissajous(0.1 * i);
+      if (est.observe(world.at(q), q)) {
+        const Eigen::Vector2d want = J * (q - lissajous(0.1 * (i - 1)));
+        EXPECT_NEAR(est.last_shift().x, want.x(), 0.3) << peaks << " " << i;
+        EXPECT_NEAR(est.last_shift().y, want.y(), 0.3) << peaks << " " << i;
+        ++kept;
+      }
+    }
+    EXPECT_GE(kept, 10) << peaks;
+  }
+}
