@@ -48,7 +48,7 @@ LogPolarSegmenter::LogPolarSegmenter(const Params& params, detail::RowSplitPath 
     check::fail("LogPolarSegmenter", "path", "must be compiled into this build and supported by this CPU",
                 std::to_string(static_cast<int>(path_)));
   }
-  gather_ = path_ != detail::RowSplitPath::baseline && detail::gather_sampler_available();
+  avx2_sampler_ = path_ != detail::RowSplitPath::baseline && detail::avx2_sampler_available();
   const int nr = params_.rho_bins;
   const int nt = params_.theta_bins;
   stride_ = (nt + detail::kRowSplitBlock - 1) / detail::kRowSplitBlock * detail::kRowSplitBlock;
@@ -58,9 +58,9 @@ LogPolarSegmenter::LogPolarSegmenter(const Params& params, detail::RowSplitPath 
   reach_.resize(taps_.size());
   cos_.resize(static_cast<std::size_t>(nt));
   sin_.resize(static_cast<std::size_t>(nt));
-  if (gather_) {
-    for (auto* v : {&gather_offset_, &gather_below_, &gather_bottom_, &gather_right_, &gather_w_top_, &gather_w_bottom_}) v->assign(cells, 0);
-    gather_valid_.assign(static_cast<std::size_t>(stride_), 0);
+  if (avx2_sampler_) {
+    for (auto* v : {&avx2_offset_, &avx2_bottom_, &avx2_right_, &avx2_w_top_, &avx2_w_bottom_}) v->assign(cells, 0);
+    avx2_valid_.assign(static_cast<std::size_t>(stride_), 0);
   }
   for (int j = 0; j < nt; ++j) {
     const double theta = kTwoPi * j / nt;  // eq. (5)
@@ -84,11 +84,11 @@ LogPolarSegmenter::LogPolarSegmenter(const Params& params, detail::RowSplitPath 
       t.right = fx > 0 ? 3 : 0;
       t.offset = 0;
       t.below = 0;
-      if (gather_) {
+      if (avx2_sampler_) {
         const std::size_t k = static_cast<std::size_t>(i) * static_cast<std::size_t>(stride_) + static_cast<std::size_t>(j);
-        gather_right_[k] = t.right;
-        gather_w_top_[k] = (32 - fx) * (32 - fy) | (fx * (32 - fy)) << 16;
-        gather_w_bottom_[k] = (32 - fx) * fy | (fx * fy) << 16;
+        avx2_right_[k] = t.right;
+        avx2_w_top_[k] = (32 - fx) * (32 - fy) | (fx * (32 - fy)) << 16;
+        avx2_w_bottom_[k] = (32 - fx) * fy | (fx * fy) << 16;
       }
       Reach& q = reach_[static_cast<std::size_t>(i) * nt + j];
       q.dx = static_cast<std::int16_t>(dx);
@@ -97,7 +97,7 @@ LogPolarSegmenter::LogPolarSegmenter(const Params& params, detail::RowSplitPath 
       q.y_need = static_cast<std::int16_t>(dy + (fy > 0 ? 1 : 0));
     }
   }
-  colour_.assign(3 * cells, 0);
+  if (!avx2_sampler_) colour_.assign(3 * cells, 0);  // (the AVX2 sampler writes the channels directly)
   planes_.assign(static_cast<std::size_t>(kOpponentChannels) * cells, 0.0f);
   weights_.resize(static_cast<std::size_t>(nr));
   for (int k = 0; k + 1 < nr; ++k) {
@@ -164,11 +164,10 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
       const Reach& q = reach_[k];
       taps_[k].offset = q.dy * step + 3 * q.dx;
       taps_[k].below = q.y_need > q.dy ? step : 0;  // no weight below: read the top row twice
-      if (gather_) {
+      if (avx2_sampler_) {
         const std::size_t at = k / static_cast<std::size_t>(nt) * static_cast<std::size_t>(stride_) + k % static_cast<std::size_t>(nt);
-        gather_offset_[at] = taps_[k].offset;
-        gather_below_[at] = taps_[k].below;
-        gather_bottom_[at] = taps_[k].offset + taps_[k].below;
+        avx2_offset_[at] = taps_[k].offset;
+        avx2_bottom_[at] = taps_[k].offset + taps_[k].below;
       }
     }
   }
@@ -179,9 +178,6 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
   auto inside = [&](const Reach& q) { return q.dx >= x_lo && q.dy >= y_lo && q.x_need <= x_hi && q.y_need <= y_hi; };
   const std::uint8_t* origin = frame.data + static_cast<std::size_t>(cy) * step_ + 3 * static_cast<std::size_t>(cx);
   const std::uint8_t* end = frame.data + static_cast<std::size_t>(frame.rows - 1) * step_ + 3 * static_cast<std::size_t>(frame.cols);
-  std::uint16_t* b = colour_.data();
-  std::uint16_t* g = b + cells;
-  std::uint16_t* r = g + cells;
   for (int j = 0; j < nt; ++j) {
     auto reach = [&](int i) -> const Reach& { return reach_[static_cast<std::size_t>(i) * nt + j]; };
     int valid = nr;
@@ -202,28 +198,30 @@ void LogPolarSegmenter::sample(const cv::Mat& frame) {
   // Bin by bin, ray by ray: the colour planes are written in order.
   std::uint8_t* display = blob_.logpolar.data;
   const std::size_t display_row = blob_.logpolar.step[0];
-  if (gather_) {
-    std::copy(blob_.valid_bins.begin(), blob_.valid_bins.end(), gather_valid_.begin());
-    detail::GatherSampleArgs a{};
+  if (avx2_sampler_) {
+    std::copy(blob_.valid_bins.begin(), blob_.valid_bins.end(), avx2_valid_.begin());
+    detail::Avx2SampleArgs a{};
     a.origin = origin;
     a.limit = end - origin - 8;
     a.rho_bins = nr;
     a.theta_bins = nt;
     a.stride = stride_;
-    a.offset = gather_offset_.data();
-    a.below = gather_below_.data();
-    a.bottom = gather_bottom_.data();
-    a.right = gather_right_.data();
-    a.w_top = gather_w_top_.data();
-    a.w_bottom = gather_w_bottom_.data();
-    a.valid = gather_valid_.data();
+    a.offset = avx2_offset_.data();
+    a.bottom = avx2_bottom_.data();
+    a.right = avx2_right_.data();
+    a.w_top = avx2_w_top_.data();
+    a.w_bottom = avx2_w_bottom_.data();
+    a.valid = avx2_valid_.data();
     for (int c = 0; c < kOpponentChannels; ++c) a.planes[c] = &planes_[static_cast<std::size_t>(c) * cells];
     a.rectify = params_.rectify;
     a.display = display;
     a.display_row = display_row;
-    detail::sample_gather_avx2(a);  // and the channels
+    detail::sample_avx2(a);  // and the channels
     return;
   }
+  std::uint16_t* b = colour_.data();
+  std::uint16_t* g = b + cells;
+  std::uint16_t* r = g + cells;
   for (int i = 0; i < nr; ++i) {
     const Tap* bin = &taps_[static_cast<std::size_t>(i) * nt];
     std::uint16_t* bi = b + static_cast<std::size_t>(i) * stride_;

@@ -62,9 +62,9 @@ SM_AVX2 void blend4(__m256i px, __m256i w_bg, __m256i w_r, __m256i& bg, __m256i&
 
 }  // namespace
 
-bool gather_sampler_available() { return cv::checkHardwareSupport(CV_CPU_AVX2); }
+bool avx2_sampler_available() { return cv::checkHardwareSupport(CV_CPU_AVX2); }
 
-__attribute__((target("avx2"))) void sample_gather_avx2(const GatherSampleArgs& a) {
+__attribute__((target("avx2"))) void sample_avx2(const Avx2SampleArgs& a) {
   const __m256i round_fine = _mm256_set1_epi32(16), round_coarse = _mm256_set1_epi32(512);
   const __m256i limit = _mm256_set1_epi32(static_cast<std::int32_t>(a.limit));
   const __m256 scale = _mm256_set1_ps(1.0f / 32.0f), half = _mm256_set1_ps(0.5f), third = _mm256_set1_ps(1.0f / 3.0f);
@@ -75,7 +75,7 @@ __attribute__((target("avx2"))) void sample_gather_avx2(const GatherSampleArgs& 
   // (Locals: the stores below could alias the argument block for the compiler.)
   const std::uint8_t* const origin = a.origin;
   const std::int32_t* const offset = a.offset;
-  const std::int32_t* const below = a.bottom;
+  const std::int32_t* const bottoms = a.bottom;
   const std::int32_t* const w_top = a.w_top;
   const std::int32_t* const w_bottom = a.w_bottom;
   float* const planes[5] = {a.planes[0], a.planes[1], a.planes[2], a.planes[3], a.planes[4]};
@@ -93,7 +93,7 @@ __attribute__((target("avx2"))) void sample_gather_avx2(const GatherSampleArgs& 
       // Dead lanes (beyond a row's valid bins) read the centre with weight 0.
       const bool all_live = _mm256_movemask_epi8(live) == -1;
       const std::int32_t* top = offset + k;
-      const std::int32_t* bottom = below + k;
+      const std::int32_t* bottom = bottoms + k;
       __m256i o10 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bottom));  // the larger offset
       if (!all_live) {
         o10 = _mm256_and_si256(o10, live);
@@ -164,8 +164,8 @@ __attribute__((target("avx2"))) void sample_gather_avx2(const GatherSampleArgs& 
 
 namespace sensorimotor::detail {
 
-bool gather_sampler_available() { return false; }
-void sample_gather_avx2(const GatherSampleArgs& /*a*/) {}
+bool avx2_sampler_available() { return false; }
+void sample_avx2(const Avx2SampleArgs& /*a*/) {}
 
 }  // namespace sensorimotor::detail
 

@@ -128,9 +128,9 @@ class LogPolarSegmenter {
 
   Params params_;
   detail::RowSplitPath path_;
-  bool gather_ = false;  // the AVX2 sampler runs (path_ is not baseline)
+  bool avx2_sampler_ = false;  // the AVX2 sampler runs (path_ is not baseline)
   // Its taps, cell i · stride + j (see src/logpolar/sample_kernel.hpp), and valid bins per row.
-  std::vector<std::int32_t> gather_offset_, gather_below_, gather_bottom_, gather_right_, gather_w_top_, gather_w_bottom_, gather_valid_;
+  std::vector<std::int32_t> avx2_offset_, avx2_bottom_, avx2_right_, avx2_w_top_, avx2_w_bottom_, avx2_valid_;
   double xi_step_ = 0.0;
   int stride_ = 0;                   // n_θ rounded up to a multiple of detail::kRowSplitBlock
   std::vector<Tap> taps_;            // n_θ × n_ρ, row θ_j then bin ρ_i
@@ -138,7 +138,7 @@ class LogPolarSegmenter {
   std::vector<double> cos_, sin_;    // per θ row
   // Bin-major planes (index i · stride + j), so that the per-row sums of the split run across
   // rows: b, g, r (grey levels × 32), then the five channels.
-  std::vector<std::uint16_t> colour_;  // 3 × n_ρ × stride
+  std::vector<std::uint16_t> colour_;  // 3 × n_ρ × stride (the baseline sampler only)
   std::vector<float> planes_;          // 5 × n_ρ × stride
   std::vector<float> weights_;         // w_k of the split for full rows
   std::vector<float> mean_, total_, gain_;  // per row (stride)
