@@ -40,10 +40,10 @@ double agreement(const cv::Mat& first, const cv::Mat& second, cv::Point d, doubl
     const std::uint8_t* b = first.ptr<std::uint8_t>(in_first.y + y) + in_first.x;
     int x = 0;
 #if CV_SIMD128
-    const cv::v_uint8x16 most = cv::v_setall_u8(static_cast<std::uint8_t>(limit));
+    const cv::v_uint8x16 most = cv::v_setall_u8(static_cast<std::uint8_t>(limit)), one = cv::v_setall_u8(1);
     for (; x + 16 <= w; x += 16) {
       const cv::v_uint8x16 close = cv::v_absdiff(cv::v_load(a + x), cv::v_load(b + x)) <= most;
-      agree += cv::v_reduce_sum(close & cv::v_setall_u8(1));
+      agree += cv::v_reduce_sum(close & one);
     }
 #endif
     for (; x < w; ++x) agree += std::abs(a[x] - b[x]) <= limit;
@@ -200,7 +200,7 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
   check::vector_size(q_h, head_joints_, f, "q_h");
   check::finite(q_h, f, "q_h");
 
-  bool kept = false, kept_spectrum = false;
+  bool kept = false;
   dq_ = q_h - previous_q_;  // same size: no allocation
   const Eigen::VectorXd& dq = dq_;
   // A step beyond 1e100 is no head turn, and its squares would overflow the sums for good.
@@ -220,8 +220,10 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
         cv::resize(frame, small, reduced, 0.0, 0.0, cv::INTER_AREA);
         bytes = &small;
       }
-      float_.create(padded, CV_32FC1);
-      if (padded != reduced) float_.setTo(0.0f);
+      if (float_.size() != padded) {  // the padding stays 0: only the frame's part is written
+        float_.create(padded, CV_32FC1);
+        float_.setTo(0.0f);
+      }
       for (int y = 0; y < reduced.height; ++y) {  // w I (= convertTo, then multiply)
         const std::uint8_t* in = bytes->ptr<std::uint8_t>(y);
         const float* w = window_.ptr<float>(y);
@@ -273,7 +275,7 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
     // This frame's spectrum and reduced frame open the next pair.
     std::swap(spectrum_[0], spectrum_[1]);
     std::swap(small_[0], small_[1]);
-    has_spectrum_ = kept_spectrum = true;
+    has_spectrum_ = true;
     if (best >= params_.min_agreement) {
       const cv::Point2d s = best_shift * params_.downscale;
       const Eigen::Vector2d shift(s.x, s.y);
@@ -284,8 +286,9 @@ bool ViewShiftEstimator::observe(const cv::Mat& gray, const Eigen::VectorXd& q_h
       last_agreement_ = best;
       kept = true;
     }
+  } else {
+    has_spectrum_ = false;  // a skipped pair computed none for this frame
   }
-  if (!kept_spectrum) has_spectrum_ = false;  // a skipped pair computed none for this frame
   gray.copyTo(previous_);
   previous_q_ = q_h;
   has_previous_ = true;
