@@ -123,7 +123,6 @@ class EgomotionEstimator {
     double score = 0.0;
   };
 
-
   // Median of the first n values of `values` (reorders them).
   static double median(std::vector<double>& values, std::size_t n) {
     if (n == 0) return 0.0;
@@ -131,13 +130,17 @@ class EgomotionEstimator {
     std::nth_element(values.begin(), mid, values.begin() + static_cast<std::ptrdiff_t>(n));
     return *mid;
   }
-  // eᵢ = T·(cᵢ + Ω − (P̂ᵢ·Ω) P̂ᵢ), eq. (5).
+  // eᵢ = T·(cᵢ + Ω − (P̂ᵢ·Ω) P̂ᵢ) = T·cᵢ + Ω·T − (P̂ᵢ·Ω)(P̂ᵢ·T), eq. (5); ot = Ω·T. In
+  // scalars (the dot products in Eigen's order), for the per-iteration loops.
+  static double residual(const Eigen::Vector3d& P, const Eigen::Vector3d& c, const Eigen::Vector3d& T,
+                         const Eigen::Vector3d& Omega, double ot) {
+    return (T.x() * c.x() + T.y() * c.y() + T.z() * c.z()) + ot -
+           (P.x() * Omega.x() + P.y() * Omega.y() + P.z() * Omega.z()) * (P.x() * T.x() + P.y() * T.y() + P.z() * T.z());
+  }
   void residuals(const Eigen::Vector3d& T, const Eigen::Vector3d& Omega) {
     const std::size_t n = P_->size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d& P = (*P_)[i];
-      e_[i] = T.dot(c_[i]) + Omega.dot(T) - P.dot(Omega) * P.dot(T);
-    }
+    const double ot = Omega.dot(T);
+    for (std::size_t i = 0; i < n; ++i) e_[i] = residual((*P_)[i], c_[i], T, Omega, ot);
   }
   double robust_scale() {
     const std::size_t n = P_->size();
@@ -318,10 +321,7 @@ inline void EgomotionEstimator::fit_general(Fit& fit, int iterations) {
       double trial = 0.0;
       const double ot = Omega.dot(T);
       for (std::size_t i = 0; i < n; ++i) {
-        const Eigen::Vector3d& P = (*P_)[i];
-        const Eigen::Vector3d& c = c_[i];
-        const double e = (T.x() * c.x() + T.y() * c.y() + T.z() * c.z()) + ot -
-                         (P.x() * Omega.x() + P.y() * Omega.y() + P.z() * Omega.z()) * (P.x() * T.x() + P.y() * T.y() + P.z() * T.z());
+        const double e = residual((*P_)[i], c_[i], T, Omega, ot);
         trial_[i] = e;
         trial += w_[i] * e * e;
       }
