@@ -26,8 +26,8 @@ constexpr int kLanes = cv::v_float32::nlanes;
 
 inline vf splat(float v) { return cv::vx_setall_f32(v); }
 
-inline vf vexp(const vf& x_in) {
-  const vf x = cv::v_min(cv::v_max(x_in, splat(-87.0f)), splat(88.0f));
+// x in [−87, 88] (a clamped log-ratio; vexp clamps any x first).
+inline vf vexp_in_range(const vf& x) {
   const vi n = cv::v_floor(cv::v_fma(x, splat(1.44269504088896341f), splat(0.5f)));
   const vf nf = cv::v_cvt_f32(n);
   vf r = cv::v_fma(nf, splat(-0.693359375f), x);
@@ -42,6 +42,8 @@ inline vf vexp(const vf& x_in) {
   const vi e = cv::v_shl<23>(n + cv::vx_setall_s32(127));
   return y * cv::v_reinterpret_as_f32(e);
 }
+
+inline vf vexp(const vf& x) { return vexp_in_range(cv::v_min(cv::v_max(x, splat(-87.0f)), splat(88.0f))); }
 
 // x > 0 and normal.
 inline vf vlog(const vf& x) {
@@ -124,60 +126,94 @@ void load_padded_row(const SmoothArgs& s, int y) {
   }
 }
 
-// Horizontal pass of source row y into its ring slot.
+// Horizontal pass of source row y into its ring slot. R is the radius when known at compile
+// time (the taps unrolled and held in registers), −1 for s.radius; the arithmetic is the same.
+template <int R>
 void filter_row(const SmoothArgs& s, int y) {
   load_padded_row(s, y);
-  const int pitch = s.stride + 2 * s.radius + kPlaneAlign;
-  const int slot = y % (2 * s.radius + 1);
-  const vf t0 = splat(s.taps[0]);
+  const int radius = R >= 0 ? R : s.radius;
+  const int pitch = s.stride + 2 * radius + kPlaneAlign;
+  const int slot = y % (2 * radius + 1);
+  vf taps[kMaxRadius + 1];
+  for (int k = 0; k <= radius; ++k) taps[k] = splat(s.taps[k]);
   for (int c = 0; c < 3; ++c) {
-    const float* p = s.padded + c * pitch + s.radius;
+    const float* p = s.padded + c * pitch + radius;
     float* dst = s.ring + (static_cast<std::size_t>(slot) * 3 + static_cast<std::size_t>(c)) * static_cast<std::size_t>(s.stride);
     for (int x = 0; x < s.stride; x += kLanes) {
-      vf acc = t0 * cv::vx_load(p + x);
-      for (int k = 1; k <= s.radius; ++k) {
-        acc = cv::v_fma(splat(s.taps[k]), cv::vx_load(p + x - k) + cv::vx_load(p + x + k), acc);
-      }
+      vf acc = taps[0] * cv::vx_load(p + x);
+      for (int k = 1; k <= radius; ++k) acc = cv::v_fma(taps[k], cv::vx_load(p + x - k) + cv::vx_load(p + x + k), acc);
       cv::v_store(dst + x, acc);
     }
   }
 }
 
 // Starts a pass: filters source rows 0 … radius.
+template <int R>
 void begin_smoothing(const SmoothArgs& s) {
-  for (int y = 0; y <= s.radius && y < s.height; ++y) filter_row(s, y);
+  for (int y = 0; y <= s.radius && y < s.height; ++y) filter_row<R>(s, y);
 }
 
 // Output row y (B, G, R planes into out_row), then filters source row y + radius + 1 for the
 // next output row.
+template <int R>
 void smooth_row(const SmoothArgs& s, int y) {
-  const int slots = 2 * s.radius + 1;
+  const int radius = R >= 0 ? R : s.radius;
+  const int slots = 2 * radius + 1;
   const std::size_t stride = static_cast<std::size_t>(s.stride);
-  const vf t0 = splat(s.taps[0]);
+  vf taps[kMaxRadius + 1];
+  for (int k = 0; k <= radius; ++k) taps[k] = splat(s.taps[k]);
   const float* rows[2 * kMaxRadius + 1];
   for (int c = 0; c < 3; ++c) {
-    for (int k = -s.radius; k <= s.radius; ++k) {
-      rows[k + s.radius] = s.ring + (static_cast<std::size_t>(clamp_row(y + k, s.height) % slots) * 3 + static_cast<std::size_t>(c)) * stride;
+    for (int k = -radius; k <= radius; ++k) {
+      rows[k + radius] = s.ring + (static_cast<std::size_t>(clamp_row(y + k, s.height) % slots) * 3 + static_cast<std::size_t>(c)) * stride;
     }
-    const float* centre = rows[s.radius];
+    const float* centre = rows[radius];
     float* dst = s.out_row + static_cast<std::size_t>(c) * stride;
     for (int x = 0; x < s.stride; x += kLanes) {
-      vf acc = t0 * cv::vx_load(centre + x);
-      for (int k = 1; k <= s.radius; ++k) {
-        acc = cv::v_fma(splat(s.taps[k]), cv::vx_load(rows[s.radius - k] + x) + cv::vx_load(rows[s.radius + k] + x), acc);
+      vf acc = taps[0] * cv::vx_load(centre + x);
+      for (int k = 1; k <= radius; ++k) {
+        acc = cv::v_fma(taps[k], cv::vx_load(rows[radius - k] + x) + cv::vx_load(rows[radius + k] + x), acc);
       }
       cv::v_store(dst + x, acc);
     }
   }
-  if (y + s.radius + 1 < s.height) filter_row(s, y + s.radius + 1);
+  if (y + radius + 1 < s.height) filter_row<R>(s, y + radius + 1);
+}
+
+// The smoothing of one pass: radii 1 … 4 (σ up to 4/3, the default σ = 1 has radius 3)
+// unrolled, others through the general loop.
+struct Smoother {
+  void (*begin)(const SmoothArgs&);
+  void (*row)(const SmoothArgs&, int);
+};
+
+template <int R>
+Smoother smoother_of() {
+  return Smoother{&begin_smoothing<R>, &smooth_row<R>};
+}
+
+Smoother smoother_for(int radius) {
+  switch (radius) {
+    case 1:
+      return smoother_of<1>();
+    case 2:
+      return smoother_of<2>();
+    case 3:
+      return smoother_of<3>();
+    case 4:
+      return smoother_of<4>();
+    default:
+      return smoother_of<-1>();
+  }
 }
 
 void smooth_image_dispatch(SmoothImageArgs& a) {
   const SmoothArgs& s = a.smooth;
-  begin_smoothing(s);
+  const Smoother smoother = smoother_for(s.radius);
+  smoother.begin(s);
   const std::size_t stride = static_cast<std::size_t>(s.stride);
   for (int y = 0; y < s.height; ++y) {
-    smooth_row(s, y);
+    smoother.row(s, y);
     float* dst = reinterpret_cast<float*>(reinterpret_cast<std::uint8_t*>(a.out) + static_cast<std::size_t>(y) * a.out_step);
     const float* b = s.out_row;
     const float* g = b + stride;
@@ -210,19 +246,34 @@ void ratio_pass_dispatch(RatioArgs& a) {
   const bool use_disparity = a.use_disparity;
   const std::uint8_t* excluded = a.excluded;
   const std::size_t P = a.plane_floats;
-  begin_smoothing(s);
+  const Smoother smoother = smoother_for(s.radius);
+  smoother.begin(s);
   long long valid = 0;
   for (int y = 0; y < s.height; ++y) {
-    smooth_row(s, y);
+    smoother.row(s, y);
     const std::size_t row = static_cast<std::size_t>(y) * stride;
     // Caller rows staged into padded scratch rows (neutral past the width).
     if (excluded != nullptr) {
       const std::uint8_t* src = excluded + static_cast<std::size_t>(y) * a.excluded_step;
-      for (int x = 0; x < s.width; ++x) {
+      int x = 0;
+#if CV_SIMD
+      constexpr int n8 = cv::v_uint8::nlanes;
+      const cv::v_uint8 zero8 = cv::vx_setzero_u8(), one8 = cv::vx_setall_u8(1);
+      cv::v_uint16 marked = cv::vx_setzero_u16();  // per lane at most width / n8 (< 2¹⁶)
+      for (; x + n8 <= s.width; x += n8) {
+        const cv::v_uint8 m = (cv::vx_load(src + x) != zero8) & one8;
+        cv::v_store(a.row_excluded + x, m);
+        cv::v_uint16 lo, hi;
+        cv::v_expand(m, lo, hi);
+        marked = marked + lo + hi;
+      }
+      valid += x - static_cast<long long>(cv::v_reduce_sum(marked));
+#endif
+      for (; x < s.width; ++x) {
         a.row_excluded[x] = src[x] != 0 ? 1 : 0;
         valid += src[x] != 0 ? 0 : 1;
       }
-      for (int x = s.width; x < s.stride; ++x) a.row_excluded[x] = 0;
+      for (; x < s.stride; ++x) a.row_excluded[x] = 0;
     } else {
       valid += s.width;
     }
@@ -260,7 +311,7 @@ void ratio_pass_dispatch(RatioArgs& a) {
         const vf dd = D - Dm;
         log_b = log_b + cv::v_select(ok, cv::v_fma(dd * dd, disparity_gain, disparity_log), splat(0.0f));
       }
-      vf ratio_b = vexp(clamp_log(log_b));
+      vf ratio_b = vexp_in_range(clamp_log(log_b));
       if (excluded != nullptr) {
         const cv::v_uint32 e = cv::vx_load_expand_q(row_excluded + x);
         ratio_b = cv::v_select(cv::v_reinterpret_as_f32(e != cv::vx_setzero_u32()), splat(-1.0f), ratio_b);
@@ -277,7 +328,7 @@ void ratio_pass_dispatch(RatioArgs& a) {
         const vf w2 = cv::v_fma(h[6], e0, cv::v_fma(h[7], e1, h[8] * e2));
         const vf mk = cv::v_fma(w0, w0, cv::v_fma(w1, w1, w2 * w2));
         const vf log_k = cv::v_fma(mk, splat(-0.5f), h[9]);
-        ratio_h = ratio_h + (cv::v_check_all(log_k <= floor_log) ? floor_ratio : vexp(clamp_log(log_k)));
+        ratio_h = ratio_h + (cv::v_check_all(log_k <= floor_log) ? floor_ratio : vexp_in_range(clamp_log(log_k)));
       }
       if (border) {
         // The hand's border over this pixel's background: the nearest point of the segment
@@ -293,14 +344,17 @@ void ratio_pass_dispatch(RatioArgs& a) {
       }
       cv::v_store(out_h + x, ratio_h);
     }
+    for (int x = s.width; x < s.stride; ++x) out_b[x] = -1.0f;  // padding: left out as excluded pixels are
   }
   a.valid = valid;
 }
 
-void em_pass_dispatch(EmArgs& a) {
+// One E-step; Write and Likelihood are compile-time so the common pass (neither) keeps every
+// constant in a register. Padding lanes hold ℓ_b = −1 (ratio pass), as excluded pixels do.
+template <bool Write, bool Likelihood>
+void em_pass_rows(EmArgs& a) {
   const std::size_t stride = static_cast<std::size_t>(a.stride);
   const vf lanes = iota();
-  const vf width = splat(static_cast<float>(a.width));
   const vf va = splat(a.a), vwo = splat(a.wo), vwb = splat(a.wb), vwh = splat(a.wh), vwt = splat(a.wt);
   const vf vlogk = splat(a.log_k), vinside = splat(a.inside_q);
   const vf zero = splat(0.0f), one = splat(1.0f), floor = splat(-kLogClamp), floor_ratio = vexp(floor);
@@ -310,30 +364,29 @@ void em_pass_dispatch(EmArgs& a) {
     const vf b2dy = splat(2.0f * a.b * dy), cdy2 = splat(a.c * dy * dy);
     const float* lb_row = a.ratio_b + static_cast<std::size_t>(y) * stride;
     const float* lh_row = a.ratio_h + static_cast<std::size_t>(y) * stride;
-    float* prob = a.write ? reinterpret_cast<float*>(reinterpret_cast<std::uint8_t*>(a.probability) +
-                                                      static_cast<std::size_t>(y) * a.probability_step)
-                          : nullptr;
+    float* prob = Write ? reinterpret_cast<float*>(reinterpret_cast<std::uint8_t*>(a.probability) +
+                                                    static_cast<std::size_t>(y) * a.probability_step)
+                        : nullptr;
     vf acc0 = zero, acc1 = zero, acc2 = zero, accb = zero, acch = zero, accl = zero, accin = zero, acccount = zero;
     vf dx = lanes - splat(a.mx);
-    vf xs = lanes;
     for (int x = 0; x < a.stride; x += kLanes) {
       const vf lb = cv::vx_load(lb_row + x);
       const vf lh = cv::vx_load(lh_row + x);
-      const vf valid = (lb >= zero) & (xs < width);
+      const vf valid = lb >= zero;
       const vf q = cv::v_fma(cv::v_fma(va, dx, b2dy), dx, cdy2);
       const vf arg = cv::v_fma(q, splat(-0.5f), vlogk);
-      const vf lo = cv::v_check_all(arg <= floor) ? floor_ratio : vexp(cv::v_max(arg, floor));  // eq. (15) as a ratio
-      const vf to = vwo * lo, tb = vwb * lb, th = vwh * lh;
-      const vf den = to + tb + th + vwt;  // eq. (16)
-      const vf inv = one / den;
-      const vf ro = cv::v_select(valid, to * inv, zero);  // eq. (19)
+      // eq. (15) as a ratio (arg <= log_k, well inside vexp_in_range)
+      const vf to = vwo * (cv::v_check_all(arg <= floor) ? floor_ratio : vexp_in_range(cv::v_max(arg, floor)));
+      const vf den = cv::v_fma(vwb, lb, cv::v_fma(vwh, lh, to + vwt));  // eq. (16)
+      const vf inv = cv::v_select(valid, one / den, zero);
+      const vf ro = to * inv;  // eq. (19)
       acc0 = acc0 + ro;
       acc1 = cv::v_fma(ro, dx, acc1);
       acc2 = cv::v_fma(ro * dx, dx, acc2);
-      accb = accb + cv::v_select(valid, tb * inv, zero);
-      acch = acch + cv::v_select(valid, th * inv, zero);
-      if (a.likelihood) accl = accl + cv::v_select(valid, vlog(den), zero);
-      if (a.write) {
+      accb = cv::v_fma(lb, inv, accb);  // Σ ℓ_b / den: Σ r_b is ω_b times the row's sum
+      acch = cv::v_fma(lh, inv, acch);
+      if (Likelihood) accl = accl + cv::v_select(valid, vlog(den), zero);
+      if (Write) {
         const vf inside = valid & (q <= vinside);
         accin = accin + cv::v_select(inside, ro, zero);
         acccount = acccount + cv::v_select(inside, one, zero);
@@ -346,7 +399,6 @@ void em_pass_dispatch(EmArgs& a) {
         }
       }
       dx = dx + splat(static_cast<float>(kLanes));
-      xs = xs + splat(static_cast<float>(kLanes));
     }
     const double r0 = cv::v_reduce_sum(acc0), r1 = cv::v_reduce_sum(acc1);
     const double ddy = dy;
@@ -356,10 +408,10 @@ void em_pass_dispatch(EmArgs& a) {
     sy += ddy * r0;
     sxy += ddy * r1;
     syy += ddy * ddy * r0;
-    sb += cv::v_reduce_sum(accb);
-    sh += cv::v_reduce_sum(acch);
-    if (a.likelihood) sum_log += cv::v_reduce_sum(accl);
-    if (a.write) {
+    sb += static_cast<double>(a.wb) * cv::v_reduce_sum(accb);
+    sh += static_cast<double>(a.wh) * cv::v_reduce_sum(acch);
+    if (Likelihood) sum_log += cv::v_reduce_sum(accl);
+    if (Write) {
       in_mass += cv::v_reduce_sum(accin);
       in_count += cv::v_reduce_sum(acccount);
     }
@@ -375,6 +427,14 @@ void em_pass_dispatch(EmArgs& a) {
   a.sum_log = sum_log;
   a.inside_mass = in_mass;
   a.inside_count = in_count;
+}
+
+void em_pass_dispatch(EmArgs& a) {
+  if (a.write) {
+    a.likelihood ? em_pass_rows<true, true>(a) : em_pass_rows<true, false>(a);
+  } else {
+    a.likelihood ? em_pass_rows<false, true>(a) : em_pass_rows<false, false>(a);
+  }
 }
 
 }  // namespace

@@ -65,7 +65,7 @@ struct RatioArgs {
   float border_gain = 0.0f;           // 1 / (2 σ_m²)
   float border_scale = 0.0f;          // β 256³ / (2π σ_m²)
   float border_min_length2 = 1.0f;    // |h̄ − Ī_u|² is taken as at least this (σ_m²)
-  float* ratio_b = nullptr;           // plane: ℓ_b, −1 at excluded pixels
+  float* ratio_b = nullptr;           // plane: ℓ_b, −1 at excluded pixels and past the width
   float* ratio_h = nullptr;           // plane: ℓ_h
   float* row_disparity = nullptr;     // scratch: stride floats
   std::uint8_t* row_excluded = nullptr;  // scratch: stride bytes

@@ -5,6 +5,7 @@
 #include <sensorimotor/core/validate.hpp>
 
 #include <Eigen/LU>
+#include <opencv2/core/hal/intrin.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -70,10 +71,18 @@ void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colo
   const int x0 = static_cast<int>(fx0), y0 = static_cast<int>(fy0);
   const float fx = static_cast<float>(x - fx0), fy = static_cast<float>(y - fy0);
   const float w[4] = {(1.0f - fx) * (1.0f - fy), fx * (1.0f - fy), (1.0f - fx) * fy, fx * fy};
-  const bool inside = x0 >= 0 && y0 >= 0 && x0 + 1 < bgr.cols && y0 + 1 < bgr.rows;
+  if (x0 >= 0 && y0 >= 0 && x0 + 1 < bgr.cols && y0 + 1 < bgr.rows) {
+    const std::uint8_t* c0 = bgr.data + static_cast<std::size_t>(y0) * bgr.step[0] + 3 * static_cast<std::size_t>(x0);
+    const std::uint8_t* c1 = c0 + bgr.step[0];
+    const float* p0 = reinterpret_cast<const float*>(p.data + static_cast<std::size_t>(y0) * p.step[0]) + x0;
+    const float* p1 = reinterpret_cast<const float*>(reinterpret_cast<const std::uint8_t*>(p0) + p.step[0]);
+    for (int c = 0; c < 3; ++c) colour[c] = w[0] * c0[c] + w[1] * c0[3 + c] + w[2] * c1[c] + w[3] * c1[3 + c];
+    prob = w[0] * p0[0] + w[1] * p0[1] + w[2] * p1[0] + w[3] * p1[1];
+    return;
+  }
   for (int k = 0; k < 4; ++k) {
     const int xx = x0 + (k & 1), yy = y0 + (k >> 1);
-    if (!inside && (xx < 0 || yy < 0 || xx >= bgr.cols || yy >= bgr.rows)) continue;
+    if (xx < 0 || yy < 0 || xx >= bgr.cols || yy >= bgr.rows) continue;
     const std::uint8_t* c = bgr.data + static_cast<std::size_t>(yy) * bgr.step[0] + 3 * static_cast<std::size_t>(xx);
     const float pk = reinterpret_cast<const float*>(p.data + static_cast<std::size_t>(yy) * p.step[0])[xx];
     colour[0] += w[k] * c[0];
@@ -82,6 +91,9 @@ void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colo
     prob += w[k] * pk;
   }
 }
+
+// The pixel at c and the next byte, as floats (B, G, R, next).
+inline cv::v_float32x4 bgrx(const std::uint8_t* c) { return cv::v_cvt_f32(cv::v_int32x4(c[0], c[1], c[2], c[3])); }
 
 }  // namespace
 
@@ -410,15 +422,41 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   out.window_probability.create(win, CV_32FC1);
   const double scale = std::min(win.width / (2.0 * a), b > 0.0 ? win.height / (2.0 * b) : win.height / (2.0 * a));
   const Eigen::Vector2d e1 = ax.e1 / scale, e2 = Eigen::Vector2d(-ax.e1.y(), ax.e1.x()) / scale;
+  const cv::Mat& prob_image = out.probability;
+  // Interior samples (all four taps and the byte after the right taps inside the frame) take
+  // the 4-lane path, whose arithmetic per channel is sample()'s.
+  const double x_fast = frame.cols - 2.0, y_fast = frame.rows - 1.0;
+  const std::size_t frame_step = frame.step[0], prob_step = prob_image.step[0];
   for (int j = 0; j < win.height; ++j) {
     std::uint8_t* wrow = out.window.ptr<std::uint8_t>(j);
     float* prow = out.window_probability.ptr<float>(j);
     const double wy = j - 0.5 * (win.height - 1);
     for (int i = 0; i < win.width; ++i) {
       const double wx = i - 0.5 * (win.width - 1);
-      const Eigen::Vector2d p = mean + wx * e1 + wy * e2;
+      const double x = mean.x() + wx * e1.x() + wy * e2.x(), y = mean.y() + wx * e1.y() + wy * e2.y();
+      if (x >= 0.0 && y >= 0.0 && x < x_fast && y < y_fast) {
+        const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // floor: x, y >= 0
+        const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+        const float w0 = (1.0f - fx) * (1.0f - fy), w1 = fx * (1.0f - fy), w2 = (1.0f - fx) * fy, w3 = fx * fy;
+        const std::uint8_t* c0 = frame.data + static_cast<std::size_t>(y0) * frame_step + 3 * static_cast<std::size_t>(x0);
+        const std::uint8_t* c1 = c0 + frame_step;
+        const float* p0 = reinterpret_cast<const float*>(prob_image.data + static_cast<std::size_t>(y0) * prob_step) + x0;
+        const float* p1 = reinterpret_cast<const float*>(reinterpret_cast<const std::uint8_t*>(p0) + prob_step);
+        const float prob = w0 * p0[0] + w1 * p0[1] + w2 * p1[0] + w3 * p1[1];
+        const cv::v_float32x4 colour = cv::v_setall_f32(w0) * bgrx(c0) + cv::v_setall_f32(w1) * bgrx(c0 + 3) +
+                                       cv::v_setall_f32(w2) * bgrx(c1) + cv::v_setall_f32(w3) * bgrx(c1 + 3);
+        const cv::v_int32x4 rounded = cv::v_round(colour * cv::v_setall_f32(prob));
+        const cv::v_uint8x16 bytes = cv::v_pack_u(cv::v_pack(rounded, rounded), cv::v_pack(rounded, rounded));
+        alignas(16) std::uint8_t lanes[16];
+        cv::v_store_aligned(lanes, bytes);
+        prow[i] = prob;
+        wrow[3 * i] = lanes[0];
+        wrow[3 * i + 1] = lanes[1];
+        wrow[3 * i + 2] = lanes[2];
+        continue;
+      }
       float colour[3], prob;
-      sample(frame, out.probability, p.x(), p.y(), colour, prob);
+      sample(frame, prob_image, x, y, colour, prob);
       prow[i] = prob;
       for (int c = 0; c < 3; ++c) wrow[3 * i + c] = cv::saturate_cast<std::uint8_t>(colour[c] * prob);
     }

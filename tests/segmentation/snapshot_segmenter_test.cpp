@@ -9,9 +9,11 @@
 
 #include <sensorimotor_test.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -277,6 +279,71 @@ TEST(SnapshotSegmenter, WindowCancelsInPlaneRotationAndScale) {
   c.setTo(cv::Scalar(200, 60, 200), mc);
   const sm::Segmentation wc = seg.segment(scene.noisy(c, 2.0, 3));
   EXPECT_LT(ncc(wa.window, wc.window), r);
+}
+
+// The window against the documented warp evaluated in double: window pixel (i, j) samples
+// ū + (i − (W − 1)/2) e₁ / s + (j − (H − 1)/2) e₂ / s, e₁ the major axis of Σ̄ (x > 0), e₂ = e₁
+// turned by +90°, s = min(W / 2a, H / 2b) for the ellipse's half-axes a ≥ b; bilinear colour
+// times bilinear P(Θ_o), 0 outside the frame. An object by the corner puts window pixels
+// inside, across and outside the frame's edges (the interior and the edge paths of the warp).
+TEST(SnapshotSegmenter, WindowIsTheBilinearWarpOfFrameAndProbability) {
+  const SyntheticScene scene({120, 90}, 23);
+  const sm::BackgroundModel model = sm::test::learn(scene, 6);
+  for (const auto path : paths()) {
+    sm::SnapshotSegmenter seg(model, sm::test::skin_model());
+    seg.set_simd(path);
+    for (const cv::Point2d centre : {cv::Point2d(14, 12), cv::Point2d(60, 45), cv::Point2d(108, 80)}) {
+      cv::Mat frame = scene.background.clone(), mask;
+      sm::test::paint_object(frame, mask, centre, 16, 10, 25);
+      frame = scene.noisy(frame, 2.0, 7);
+      seg.reset();
+      const sm::Segmentation& r = seg.segment(frame);
+      const cv::Mat prob = r.probability;
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(r.covariance);
+      Eigen::Vector2d e1 = eig.eigenvectors().col(1);
+      if (e1.x() < 0 || (e1.x() == 0 && e1.y() < 0)) e1 = -e1;
+      const Eigen::Vector2d e2(-e1.y(), e1.x());
+      const double k = seg.params().ellipse_scale;
+      const double a = k * std::sqrt(eig.eigenvalues()(1)), b = k * std::sqrt(std::max(eig.eigenvalues()(0), 0.0));
+      const cv::Size win = seg.params().window_size;
+      const double scale = std::min(win.width / (2 * a), win.height / (2 * b));
+      const auto at = [&](int x, int y, int c) -> double {
+        if (x < 0 || y < 0 || x >= frame.cols || y >= frame.rows) return 0.0;
+        return c < 3 ? frame.at<cv::Vec3b>(y, x)[c] : prob.at<float>(y, x);
+      };
+      int inside = 0, across = 0, outside = 0;
+      double worst_colour = 0, worst_prob = 0;
+      for (int j = 0; j < win.height; ++j) {
+        for (int i = 0; i < win.width; ++i) {
+          const Eigen::Vector2d u = r.mean + ((i - 0.5 * (win.width - 1)) * e1 + (j - 0.5 * (win.height - 1)) * e2) / scale;
+          const int x0 = static_cast<int>(std::floor(u.x())), y0 = static_cast<int>(std::floor(u.y()));
+          const double fx = u.x() - x0, fy = u.y() - y0;
+          const int in = (x0 >= 0 && y0 >= 0 && x0 + 1 < frame.cols && y0 + 1 < frame.rows) ? 1 : 0;
+          const int out = (x0 + 1 < 0 || y0 + 1 < 0 || x0 >= frame.cols || y0 >= frame.rows) ? 1 : 0;
+          inside += in;
+          outside += out;
+          across += 1 - in - out;
+          double v[4];
+          for (int c = 0; c < 4; ++c) {
+            v[c] = (1 - fx) * (1 - fy) * at(x0, y0, c) + fx * (1 - fy) * at(x0 + 1, y0, c) + (1 - fx) * fy * at(x0, y0 + 1, c) +
+                   fx * fy * at(x0 + 1, y0 + 1, c);
+          }
+          worst_prob = std::max(worst_prob, std::abs(r.window_probability.at<float>(j, i) - v[3]));
+          for (int c = 0; c < 3; ++c) {
+            const double want = std::clamp(v[c] * v[3], 0.0, 255.0);
+            worst_colour = std::max(worst_colour, std::abs(r.window.at<cv::Vec3b>(j, i)[c] - want));
+          }
+        }
+      }
+      EXPECT_LE(worst_colour, 0.5 + 1e-3) << "centre " << centre << " path " << static_cast<int>(path);
+      EXPECT_LE(worst_prob, 1e-5) << "centre " << centre << " path " << static_cast<int>(path);
+      EXPECT_GT(inside, 0) << centre;
+      if (centre.x < 20 || centre.x > 100) {
+        EXPECT_GT(across, 0) << centre;
+        EXPECT_GT(outside, 0) << centre;
+      }
+    }
+  }
 }
 
 TEST(SnapshotSegmenter, ExcludedPixelsAreLeftOut) {
