@@ -92,8 +92,13 @@ void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colo
   }
 }
 
-// The pixel at c and the next byte, as floats (B, G, R, next).
-inline cv::v_float32x4 bgrx(const std::uint8_t* c) { return cv::v_cvt_f32(cv::v_int32x4(c[0], c[1], c[2], c[3])); }
+// The pixel at c and the next byte, as floats (B, G, R, next); staged through an aligned
+// copy (OpenCV's v_load_expand_q reads the four bytes as one int).
+inline cv::v_float32x4 bgrx(const std::uint8_t* c) {
+  alignas(4) std::uint8_t bytes[4];
+  std::memcpy(bytes, c, 4);
+  return cv::v_cvt_f32(cv::v_reinterpret_as_s32(cv::v_load_expand_q(bytes)));
+}
 
 }  // namespace
 
