@@ -84,8 +84,9 @@ struct ObservationReport {
 /// Storage: frames, encoders and the Jacobian are read into the observer's own buffers
 /// (Camera::grab_into, JointGroup::read_positions, ArmKinematics::jacobian_into), the
 /// segmentation writes into the observer's own result and the report's Params::max_snapshots
-/// snapshots are allocated when run() starts. (No test counts a step's allocations: the
-/// testbed robot behind the interfaces allocates as it renders.)
+/// snapshots are allocated when run() starts: after its first frames a step allocates nothing
+/// (tests/observe/allocation_test.cpp counts it, apart from what the robot behind the
+/// interfaces allocates).
 class ObjectObserver {
  public:
   struct Params {
