@@ -61,9 +61,36 @@ Eigen::Matrix2d clamp_eigenvalues(const Eigen::Matrix2d& S, double lo, double hi
   return l1 * a.e1 * a.e1.transpose() + l2 * e2 * e2.transpose();
 }
 
+// The pixel at c and the next byte, as floats (B, G, R, next); staged through an aligned
+// copy (OpenCV's v_load_expand_q reads the four bytes as one int).
+inline cv::v_float32x4 bgrx(const std::uint8_t* c) {
+  alignas(4) std::uint8_t bytes[4];
+  std::memcpy(bytes, c, 4);
+  return cv::v_cvt_f32(cv::v_reinterpret_as_s32(cv::v_load_expand_q(bytes)));
+}
+
 // Bilinear sample of a CV_8UC3 image and a CV_32F image of the same size at (x, y); pixels
-// outside are 0.
+// outside are 0. Interior points (the four taps and the byte after the right ones inside the
+// image) blend the colour one lane per channel, with the arithmetic of the general loop.
 void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colour[3], float& prob) {
+  if (x >= 0.0 && y >= 0.0 && x < bgr.cols - 2.0 && y < bgr.rows - 1.0) {
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // floor: x, y >= 0
+    const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+    const float w0 = (1.0f - fx) * (1.0f - fy), w1 = fx * (1.0f - fy), w2 = (1.0f - fx) * fy, w3 = fx * fy;
+    const std::uint8_t* c0 = bgr.data + static_cast<std::size_t>(y0) * bgr.step[0] + 3 * static_cast<std::size_t>(x0);
+    const std::uint8_t* c1 = c0 + bgr.step[0];
+    const float* p0 = reinterpret_cast<const float*>(p.data + static_cast<std::size_t>(y0) * p.step[0]) + x0;
+    const float* p1 = reinterpret_cast<const float*>(reinterpret_cast<const std::uint8_t*>(p0) + p.step[0]);
+    prob = w0 * p0[0] + w1 * p0[1] + w2 * p1[0] + w3 * p1[1];
+    const cv::v_float32x4 blend = cv::v_setall_f32(w0) * bgrx(c0) + cv::v_setall_f32(w1) * bgrx(c0 + 3) +
+                                  cv::v_setall_f32(w2) * bgrx(c1) + cv::v_setall_f32(w3) * bgrx(c1 + 3);
+    alignas(16) float lanes[4];
+    cv::v_store_aligned(lanes, blend);
+    colour[0] = lanes[0];
+    colour[1] = lanes[1];
+    colour[2] = lanes[2];
+    return;
+  }
   const double fx0 = std::floor(x), fy0 = std::floor(y);
   colour[0] = colour[1] = colour[2] = 0.0f;
   prob = 0.0f;
@@ -71,15 +98,6 @@ void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colo
   const int x0 = static_cast<int>(fx0), y0 = static_cast<int>(fy0);
   const float fx = static_cast<float>(x - fx0), fy = static_cast<float>(y - fy0);
   const float w[4] = {(1.0f - fx) * (1.0f - fy), fx * (1.0f - fy), (1.0f - fx) * fy, fx * fy};
-  if (x0 >= 0 && y0 >= 0 && x0 + 1 < bgr.cols && y0 + 1 < bgr.rows) {
-    const std::uint8_t* c0 = bgr.data + static_cast<std::size_t>(y0) * bgr.step[0] + 3 * static_cast<std::size_t>(x0);
-    const std::uint8_t* c1 = c0 + bgr.step[0];
-    const float* p0 = reinterpret_cast<const float*>(p.data + static_cast<std::size_t>(y0) * p.step[0]) + x0;
-    const float* p1 = reinterpret_cast<const float*>(reinterpret_cast<const std::uint8_t*>(p0) + p.step[0]);
-    for (int c = 0; c < 3; ++c) colour[c] = w[0] * c0[c] + w[1] * c0[3 + c] + w[2] * c1[c] + w[3] * c1[3 + c];
-    prob = w[0] * p0[0] + w[1] * p0[1] + w[2] * p1[0] + w[3] * p1[1];
-    return;
-  }
   for (int k = 0; k < 4; ++k) {
     const int xx = x0 + (k & 1), yy = y0 + (k >> 1);
     if (xx < 0 || yy < 0 || xx >= bgr.cols || yy >= bgr.rows) continue;
@@ -90,14 +108,6 @@ void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colo
     colour[2] += w[k] * c[2];
     prob += w[k] * pk;
   }
-}
-
-// The pixel at c and the next byte, as floats (B, G, R, next); staged through an aligned
-// copy (OpenCV's v_load_expand_q reads the four bytes as one int).
-inline cv::v_float32x4 bgrx(const std::uint8_t* c) {
-  alignas(4) std::uint8_t bytes[4];
-  std::memcpy(bytes, c, 4);
-  return cv::v_cvt_f32(cv::v_reinterpret_as_s32(cv::v_load_expand_q(bytes)));
 }
 
 }  // namespace
@@ -427,11 +437,6 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   out.window_probability.create(win, CV_32FC1);
   const double scale = std::min(win.width / (2.0 * a), b > 0.0 ? win.height / (2.0 * b) : win.height / (2.0 * a));
   const Eigen::Vector2d e1 = ax.e1 / scale, e2 = Eigen::Vector2d(-ax.e1.y(), ax.e1.x()) / scale;
-  const cv::Mat& prob_image = out.probability;
-  // Interior samples (all four taps and the byte after the right taps inside the frame) take
-  // the 4-lane path, whose arithmetic per channel is sample()'s.
-  const double x_fast = frame.cols - 2.0, y_fast = frame.rows - 1.0;
-  const std::size_t frame_step = frame.step[0], prob_step = prob_image.step[0];
   for (int j = 0; j < win.height; ++j) {
     std::uint8_t* wrow = out.window.ptr<std::uint8_t>(j);
     float* prow = out.window_probability.ptr<float>(j);
@@ -439,29 +444,8 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
     for (int i = 0; i < win.width; ++i) {
       const double wx = i - 0.5 * (win.width - 1);
       const double x = mean.x() + wx * e1.x() + wy * e2.x(), y = mean.y() + wx * e1.y() + wy * e2.y();
-      if (x >= 0.0 && y >= 0.0 && x < x_fast && y < y_fast) {
-        const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // floor: x, y >= 0
-        const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-        const float w0 = (1.0f - fx) * (1.0f - fy), w1 = fx * (1.0f - fy), w2 = (1.0f - fx) * fy, w3 = fx * fy;
-        const std::uint8_t* c0 = frame.data + static_cast<std::size_t>(y0) * frame_step + 3 * static_cast<std::size_t>(x0);
-        const std::uint8_t* c1 = c0 + frame_step;
-        const float* p0 = reinterpret_cast<const float*>(prob_image.data + static_cast<std::size_t>(y0) * prob_step) + x0;
-        const float* p1 = reinterpret_cast<const float*>(reinterpret_cast<const std::uint8_t*>(p0) + prob_step);
-        const float prob = w0 * p0[0] + w1 * p0[1] + w2 * p1[0] + w3 * p1[1];
-        const cv::v_float32x4 colour = cv::v_setall_f32(w0) * bgrx(c0) + cv::v_setall_f32(w1) * bgrx(c0 + 3) +
-                                       cv::v_setall_f32(w2) * bgrx(c1) + cv::v_setall_f32(w3) * bgrx(c1 + 3);
-        const cv::v_int32x4 rounded = cv::v_round(colour * cv::v_setall_f32(prob));
-        const cv::v_uint8x16 bytes = cv::v_pack_u(cv::v_pack(rounded, rounded), cv::v_pack(rounded, rounded));
-        alignas(16) std::uint8_t lanes[16];
-        cv::v_store_aligned(lanes, bytes);
-        prow[i] = prob;
-        wrow[3 * i] = lanes[0];
-        wrow[3 * i + 1] = lanes[1];
-        wrow[3 * i + 2] = lanes[2];
-        continue;
-      }
       float colour[3], prob;
-      sample(frame, prob_image, x, y, colour, prob);
+      sample(frame, out.probability, x, y, colour, prob);
       prow[i] = prob;
       for (int c = 0; c < 3; ++c) wrow[3 * i + c] = cv::saturate_cast<std::uint8_t>(colour[c] * prob);
     }
