@@ -36,7 +36,8 @@ std::vector<float> gaussian_taps(double sigma) {
   std::vector<double> w(static_cast<std::size_t>(radius) + 1);
   double total = 0.0;
   for (int k = 0; k <= radius; ++k) {
-    w[static_cast<std::size_t>(k)] = sigma > 0.0 ? std::exp(-0.5 * k * k / (sigma * sigma)) : 1.0;
+    const double t = k / sigma;  // not k² / σ²: σ² underflows to 0 below 1e-154 and 0/0 is NaN
+    w[static_cast<std::size_t>(k)] = sigma > 0.0 ? std::exp(-0.5 * t * t) : 1.0;
     total += k == 0 ? w[0] : 2.0 * w[static_cast<std::size_t>(k)];
   }
   std::vector<float> taps(w.size());

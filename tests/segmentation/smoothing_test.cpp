@@ -74,6 +74,25 @@ TEST(Smoothing, ViewsAndRadiusLargerThanTheImage) {
   EXPECT_LT(cv::norm(ours, reference(tiny, 8.0), cv::NORM_INF), 2e-3);
 }
 
+TEST(Smoothing, TinySigmaIsTheIdentity) {
+  // σ = 1e-300 has radius 1 and σ² underflows to 0 (fuzz: the centre tap was exp(0/0) = NaN).
+  const cv::Mat bgr = random_bgr({19, 14}, 3);
+  cv::Mat exact;
+  bgr.convertTo(exact, CV_32FC3);
+  for (const double sigma : {1e-300, 1e-160, 1e-20}) {
+    for (const SegmentationSimd path : available_paths()) {
+      cv::Mat ours;
+      sm::detail::smooth_bgr(path, bgr, sigma, ours);
+      ASSERT_EQ(ours.size(), exact.size());
+      int differing = 0;  // counted by hand: cv::norm's maximum skips NaN
+      for (int y = 0; y < ours.rows; ++y) {
+        for (int x = 0; x < 3 * ours.cols; ++x) differing += !(ours.ptr<float>(y)[x] == exact.ptr<float>(y)[x]);
+      }
+      EXPECT_EQ(differing, 0) << "sigma " << sigma;
+    }
+  }
+}
+
 TEST(Smoothing, ConstantImagesStayConstant) {
   const cv::Mat flat(31, 45, CV_8UC3, cv::Scalar(10, 128, 250));
   cv::Mat ours;
