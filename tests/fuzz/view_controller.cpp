@@ -164,7 +164,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const sv::JointMatrix P = controller->solver().null_space_projector();
     const Eigen::VectorXd expected = pinv * cmd->task + P * cmd->q_n;
     const double magnitude = (pinv.cwiseAbs() * cmd->task.cwiseAbs()).maxCoeff() + cmd->q_n.cwiseAbs().maxCoeff();
-    fz::require((cmd->dq - expected).cwiseAbs().maxCoeff() <= 1e-9 * (1e-300 + magnitude), "dq = J# e + P q_n (eq. 7, 11)");
+    // (A task error below 1e-290 makes the solver's Uᵀ e denormal, with few significant bits,
+    // while the formed J^# e keeps them: as in the task_solver target, compare only above it.)
+    const double gap = (cmd->dq - expected).cwiseAbs().maxCoeff();
+    fz::require(gap <= 1e-9 * (1e-300 + magnitude) || fz::max_abs(cmd->task) < 1e-290, "dq = J# e + P q_n (eq. 7, 11)",
+                "gap " + fz::text(gap) + ", magnitude " + fz::text(magnitude) + ", |e| " + fz::text(fz::max_abs(cmd->task)));
     // The camera ray: unit, a null vector of J_im, away from the camera (eq. 3).
     const Eigen::Vector3d& N = controller->camera_ray();
     fz::require(fz::all_finite(N) && std::abs(N.norm() - 1.0) <= 1e-9, "N_im is a unit vector",
