@@ -5,7 +5,7 @@ include(GoogleTest)
 # replaces it), so their tests can prove that a hot path allocates nothing.
 set(SENSORIMOTOR_ALLOCATION_COUNTED saliency logpolar servo memory motor body segmentation bayes egomotion approach)
 
-list(APPEND SENSORIMOTOR_ALLOCATION_COUNTED vocabulary topomap observe)
+list(APPEND SENSORIMOTOR_ALLOCATION_COUNTED vocabulary topomap observe navigate)
 
 # sensorimotor_add_tests(<module> [LIBS <target>...]): one gtest binary per test folder,
 # tests/<module>/*_test.cpp, linked with sensorimotor::<module>, the testbed and gtest_main.

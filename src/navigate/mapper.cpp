@@ -3,7 +3,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,13 +34,129 @@ void MapImager::convert(const cv::Mat& frame, cv::Mat& out) {
   }
   const cv::Mat* sized = gray;
   if (gray->size() != p_.size) {
-    cv::resize(*gray, resized_, p_.size, 0.0, 0.0, cv::INTER_AREA);
+    resize_area(*gray, resized_);
     sized = &resized_;
   }
   if (p_.blur_sigma > 0.0) {
-    cv::GaussianBlur(*sized, out, cv::Size(), p_.blur_sigma, p_.blur_sigma, cv::BORDER_REPLICATE);
+    blur(*sized, out);
   } else {
     sized->copyTo(out);
+  }
+}
+
+MapImager::MapImager(const MapImageParams& params) : p_(params) {
+  p_.validate();
+  if (p_.blur_sigma <= 0.0) return;
+  // The radius of cv::GaussianBlur's kernel for 8-bit images and this σ: ksize = round(6σ + 1) | 1.
+  const int radius = (cvRound(6.0 * p_.blur_sigma + 1.0) | 1) / 2;
+  std::vector<double> g(static_cast<std::size_t>(radius) + 1);
+  double total = 0.0;
+  for (int k = 0; k <= radius; ++k) {
+    const double t = k / p_.blur_sigma;  // (k/σ)², not k²/σ²: σ² underflows for σ below 1e-154
+    g[static_cast<std::size_t>(k)] = std::exp(-0.5 * t * t);
+    total += k == 0 ? g[0] : 2.0 * g[static_cast<std::size_t>(k)];
+  }
+  for (const double v : g) taps_.push_back(static_cast<float>(v / total));
+}
+
+namespace {
+
+// The weights of one axis of an area resize from n_in to n_out pixels: output pixel i covers
+// [i s, (i + 1) s) of the input, s = n_in / n_out, and input pixel j (covering [j, j + 1))
+// weighs |[j, j + 1) ∩ [i s, (i + 1) s)| / s. first[i] … first[i + 1] index i's (j, w) pairs.
+void area_weights(int n_in, int n_out, std::vector<int>& first, std::vector<int>& index, std::vector<float>& weight) {
+  const double s = static_cast<double>(n_in) / n_out;
+  first.assign(1, 0);
+  index.clear();
+  weight.clear();
+  for (int i = 0; i < n_out; ++i) {
+    const double a = i * s, b = std::min<double>(n_in, (i + 1) * s);
+    for (int j = static_cast<int>(std::floor(a)); j < n_in && j < b; ++j) {
+      const double overlap = std::min<double>(b, j + 1) - std::max<double>(a, j);
+      if (overlap <= 0.0) continue;
+      index.push_back(j);
+      weight.push_back(static_cast<float>(overlap / s));
+    }
+    first.push_back(static_cast<int>(index.size()));
+  }
+}
+
+}  // namespace
+
+// out(y, x) = Σ_j Σ_i w_y(j) w_x(i) in(j, i): the mean of `in` over each output pixel's area
+// (area_weights on each axis; also for a frame smaller than the map, where cv::resize's
+// INTER_AREA interpolates instead), rounded to the nearest grey level. Within one grey level of
+// cv::resize(in, out, size, 0, 0, INTER_AREA) when shrinking (tests/navigate/map_image_test.cpp),
+// without its per-call tables; allocates nothing after the first frame of a size.
+void MapImager::resize_area(const cv::Mat& in, cv::Mat& out) {
+  const int w = p_.size.width, h = p_.size.height;
+  if (in.size() != area_from_) {
+    area_weights(in.cols, w, x_first_, x_index_, x_weight_);
+    area_weights(in.rows, h, y_first_, y_index_, y_weight_);
+    area_from_ = in.size();
+  }
+  horizontal_.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(in.rows));
+  for (int y = 0; y < in.rows; ++y) {
+    const auto* src = in.ptr<std::uint8_t>(y);
+    float* dst = horizontal_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    for (int x = 0; x < w; ++x) {
+      float acc = 0.0f;
+      for (int k = x_first_[static_cast<std::size_t>(x)]; k < x_first_[static_cast<std::size_t>(x) + 1]; ++k) {
+        acc += x_weight_[static_cast<std::size_t>(k)] * src[x_index_[static_cast<std::size_t>(k)]];
+      }
+      dst[x] = acc;
+    }
+  }
+  out.create(h, w, CV_8UC1);
+  accumulator_.resize(static_cast<std::size_t>(w));
+  float* acc = accumulator_.data();
+  for (int y = 0; y < h; ++y) {
+    std::fill(acc, acc + w, 0.0f);
+    for (int k = y_first_[static_cast<std::size_t>(y)]; k < y_first_[static_cast<std::size_t>(y) + 1]; ++k) {
+      const float wy = y_weight_[static_cast<std::size_t>(k)];
+      const float* row = horizontal_.data() + static_cast<std::size_t>(y_index_[static_cast<std::size_t>(k)]) * static_cast<std::size_t>(w);
+      for (int x = 0; x < w; ++x) acc[x] += wy * row[x];
+    }
+    auto* dst = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) dst[x] = static_cast<std::uint8_t>(std::min(255.0f, acc[x] + 0.5f));
+  }
+}
+
+// out = G_σ * in, separable: a horizontal pass of each row (borders replicated) into
+// horizontal_, then a vertical one (rows replicated), rounded to the nearest grey level. The
+// result of cv::GaussianBlur(in, out, {}, σ, σ, BORDER_REPLICATE) up to its fixed-point
+// rounding (within one grey level: tests/navigate/map_image_test.cpp), without its per-call
+// kernel and filter engine; allocates nothing once the buffers have this size.
+void MapImager::blur(const cv::Mat& in, cv::Mat& out) {
+  const int w = in.cols, h = in.rows, r = static_cast<int>(taps_.size()) - 1;
+  const float* g = taps_.data();
+  padded_.resize(static_cast<std::size_t>(w + 2 * r));
+  horizontal_.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  accumulator_.resize(static_cast<std::size_t>(w));
+  for (int y = 0; y < h; ++y) {
+    const auto* src = in.ptr<std::uint8_t>(y);
+    float* p = padded_.data() + r;
+    for (int x = -r; x < w + r; ++x) p[x] = src[std::clamp(x, 0, w - 1)];
+    float* dst = horizontal_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    for (int x = 0; x < w; ++x) {
+      float acc = g[0] * p[x];
+      for (int k = 1; k <= r; ++k) acc += g[k] * (p[x - k] + p[x + k]);
+      dst[x] = acc;
+    }
+  }
+  out.create(h, w, CV_8UC1);
+  float* acc = accumulator_.data();
+  const auto row = [&](int y) { return horizontal_.data() + static_cast<std::size_t>(std::clamp(y, 0, h - 1)) * static_cast<std::size_t>(w); };
+  for (int y = 0; y < h; ++y) {
+    const float* centre = row(y);
+    for (int x = 0; x < w; ++x) acc[x] = g[0] * centre[x];
+    for (int k = 1; k <= r; ++k) {
+      const float* above = row(y - k);
+      const float* below = row(y + k);
+      for (int x = 0; x < w; ++x) acc[x] += g[k] * (above[x] + below[x]);
+    }
+    auto* dst = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) dst[x] = static_cast<std::uint8_t>(std::min(255.0f, acc[x] + 0.5f));
   }
 }
 

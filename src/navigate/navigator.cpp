@@ -1,19 +1,18 @@
 // The navigation loop of 003 §4: localise, plan, run the route's motor words.
 #include <sensorimotor/navigate/navigator.hpp>
 #include <sensorimotor/topomap/ssd.hpp>
+#include <sensorimotor/core/image.hpp>
 
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <utility>
 
 namespace sensorimotor::navigate {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
 
 topomap::RouteFollowerParams NavigatorParams::default_follower() {
   topomap::RouteFollowerParams p;
@@ -75,7 +74,12 @@ Navigator::Navigator(const topomap::TopologicalMap& map, std::vector<robot::Plan
                   std::to_string(velocities_.size()) + " velocities");
     }
   }
-  if (p_.compass) compass_.emplace(*p_.compass);
+  if (p_.compass) {
+    compass_.emplace(*p_.compass);
+    // Every node's strip now, so that a step allocates nothing when it meets a new node.
+    node_strips_.resize(static_cast<std::size_t>(map.size()));
+    for (int n = 0; n < map.size(); ++n) compass_->unwrap(map.node(n).image, node_strips_[static_cast<std::size_t>(n)]);
+  }
 }
 
 std::vector<robot::PlanarVelocity> Navigator::word_velocities(const vocabulary::MotorVocabulary& vocabulary, double speed) {
@@ -89,7 +93,8 @@ std::vector<robot::PlanarVelocity> Navigator::word_velocities(const vocabulary::
 }
 
 std::optional<topomap::CompassReading> Navigator::compass_reading(const cv::Mat& image, int node) {
-  if (node_strips_.size() != static_cast<std::size_t>(map_->size())) node_strips_.assign(static_cast<std::size_t>(map_->size()), cv::Mat());
+  // A node added to the map after construction gets its strip on first use.
+  if (node_strips_.size() < static_cast<std::size_t>(map_->size())) node_strips_.resize(static_cast<std::size_t>(map_->size()));
   cv::Mat& strip = node_strips_[static_cast<std::size_t>(node)];
   if (strip.empty()) compass_->unwrap(map_->node(node).image, strip);
   if (!live_unwrapped_) {
@@ -104,10 +109,8 @@ double Navigator::aligned_ssd(const cv::Mat& image, int node) {
   const std::optional<topomap::CompassReading> r = compass_reading(image, node);
   if (!r) return topomap::ssd(image, reference, p_.follower.remove_mean);
   // live(φ) = node(φ − α), φ clockwise as displayed: turn the live image back by α, which
-  // cv::getRotationMatrix2D counts counter-clockwise as displayed.
-  const cv::Point2d& c = p_.compass->centre;
-  cv::warpAffine(image, rotated_, cv::getRotationMatrix2D(cv::Point2f(static_cast<float>(c.x), static_cast<float>(c.y)), r->angle * 180.0 / kPi, 1.0),
-                 image.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  // rotate_gray counts counter-clockwise as displayed.
+  rotate_gray(image, p_.compass->centre, r->angle, rotated_);
   return topomap::ssd(rotated_, reference, p_.follower.remove_mean);
 }
 
@@ -146,24 +149,34 @@ robot::PlanarVelocity Navigator::command(const topomap::RouteFollower::Step& ste
 }
 
 NavigationResult Navigator::navigate(robot::Camera& camera, robot::MobileBase& base, int goal) {
+  NavigationResult result;
+  navigate(camera, base, goal, result);
+  return result;
+}
+
+void Navigator::navigate(robot::Camera& camera, robot::MobileBase& base, int goal, NavigationResult& out) {
   map_->check_node(goal, "Navigator::navigate", "goal");
+  out.status = NavigationStatus::stream_ended;
+  out.start_node = -1;
+  out.frames = 0;
+  out.relocalizations = 0;
+  out.reached.clear();
   try {
-    return run(camera, base, goal);
+    run(camera, base, goal, out);
   } catch (...) {
     base.stop();  // a bad frame ends the run: the base must not keep its last command
     throw;
   }
 }
 
-NavigationResult Navigator::run(robot::Camera& camera, robot::MobileBase& base, int goal) {
-  NavigationResult result;
+void Navigator::run(robot::Camera& camera, robot::MobileBase& base, int goal, NavigationResult& result) {
   int lost_frames = 0, follower_relocalizations = 0;
   bool started = false;
   while (result.frames < p_.max_frames) {
     if (!camera.grab_into(frame_)) {
       result.status = NavigationStatus::stream_ended;
       base.stop();
-      return result;
+      return;
     }
     ++result.frames;
     const cv::Mat& image = imager_.convert(frame_.image);
@@ -176,12 +189,12 @@ NavigationResult Navigator::run(robot::Camera& camera, robot::MobileBase& base, 
       if (follower_.start(here->node, goal) != topomap::Plan::Status::ok) {
         result.status = NavigationStatus::unreachable;
         base.stop();
-        return result;
+        return;
       }
       if (here->node == goal) {
         result.status = NavigationStatus::arrived;
         base.stop();
-        return result;
+        return;
       }
     }
     const int last_node = result.reached.back();
@@ -193,11 +206,11 @@ NavigationResult Navigator::run(robot::Camera& camera, robot::MobileBase& base, 
       case topomap::RouteFollower::Status::arrived:
         result.status = NavigationStatus::arrived;
         base.stop();
-        return result;
+        return;
       case topomap::RouteFollower::Status::idle:
         result.status = NavigationStatus::unreachable;
         base.stop();
-        return result;
+        return;
       case topomap::RouteFollower::Status::lost:
         if (compass_ && relocalize(image, goal)) {
           ++result.relocalizations;
@@ -206,7 +219,7 @@ NavigationResult Navigator::run(robot::Camera& camera, robot::MobileBase& base, 
           if (again.status == topomap::RouteFollower::Status::arrived) {
             result.status = NavigationStatus::arrived;
             base.stop();
-            return result;
+            return;
           }
           lost_frames = 0;
           follower_relocalizations = again.relocalizations;  // start() counted the follower's anew
@@ -216,7 +229,7 @@ NavigationResult Navigator::run(robot::Camera& camera, robot::MobileBase& base, 
         if (++lost_frames >= p_.max_lost_frames) {
           result.status = NavigationStatus::lost;
           base.stop();
-          return result;
+          return;
         }
         base.command_velocity({0.0, 0.0, p_.search_omega});
         break;
@@ -231,7 +244,7 @@ NavigationResult Navigator::run(robot::Camera& camera, robot::MobileBase& base, 
             result.reached.push_back(passed.node);
             result.status = NavigationStatus::arrived;
             base.stop();
-            return result;
+            return;
           }
           result.reached.push_back(passed.node);
         }
@@ -242,7 +255,6 @@ NavigationResult Navigator::run(robot::Camera& camera, robot::MobileBase& base, 
   }
   result.status = NavigationStatus::timeout;
   base.stop();
-  return result;
 }
 
 }  // namespace sensorimotor::navigate

@@ -25,6 +25,7 @@ endfunction()
 
 sensorimotor_add_fuzzer(mean_gray SOURCE mean_gray.cpp LIBS sensorimotor::core)
 sensorimotor_add_fuzzer(deep_mat SOURCE deep_mat.cpp LIBS sensorimotor::core)
+sensorimotor_add_fuzzer(rotate_gray SOURCE rotate_gray.cpp LIBS sensorimotor::core)
 sensorimotor_add_fuzzer(storage_text SOURCE storage_text.cpp LIBS sensorimotor::core)
 sensorimotor_add_fuzzer(motion_saliency SOURCE motion_saliency.cpp LIBS sensorimotor::saliency)
 sensorimotor_add_fuzzer(log_polar_segmenter SOURCE log_polar_segmenter.cpp LIBS sensorimotor::logpolar)

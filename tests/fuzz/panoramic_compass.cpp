@@ -9,7 +9,7 @@
 // image that is not CV_8UC1 of image_size, a strip that is not CV_32FC1 rings × bins (or holds a
 // value outside [0, 255]); or: the strip is CV_32FC1 rings × bins with values in [0, 255], the
 // same into a reused strip; a reading's angle is finite with |angle| <= max_angle + 2π / bins,
-// ssd and unshifted_ssd in [0, 1], ssd <= unshifted_ssd; rotation(s, s) is angle 0 with ssd 0
+// ssd and unshifted_ssd in [0, 1], ssd <= unshifted_ssd; rotation(s, s) is angle 0 (within 1e-9 rad: the strips are floats) with ssd 0
 // unless s repeats under a shift of at most max_shift bins (then the lowest such shift's cost, 0,
 // comes first); a strip shifted by k bins (|k| < max_shift, not periodic) reads k bins.
 
@@ -118,16 +118,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::optional<topo::CompassReading> r = compass->rotation(reference, reference);
     check_reading(r, p);
     const int k = period(reference, max_shift);
+    // The strips are bilinear floats, so the costs at ±1 bin sum the same squares in other
+    // orders and the parabola's offset can be a rounding away from 0: angles within 1e-9 rad.
     if (k == 0) {
-      fz::require(r.has_value() && r->angle == 0.0 && r->ssd == 0.0 && r->unshifted_ssd == 0.0,
-                  "rotation(s, s) of a strip that repeats under no shift up to max_shift is 0");
+      fz::require(r.has_value() && std::abs(r->angle) <= 1e-9 && r->ssd == 0.0 && r->unshifted_ssd == 0.0,
+                  "rotation(s, s) of a strip that repeats under no shift up to max_shift is 0", r ? fz::text(r->angle) : "nothing");
     } else if (k < max_shift) {
       // The lowest shift −k·m >= −max_shift of cost 0 comes first.
       const int first = -(max_shift / k) * k;
       if (first == -max_shift) {
         fz::require(!r.has_value(), "a strip periodic at the range's end reads nothing");
       } else {
-        fz::require(r.has_value() && r->ssd == 0.0 && r->angle == 2.0 * kPi * first / p.bins,
+        fz::require(r.has_value() && r->ssd == 0.0 && std::abs(r->angle - 2.0 * kPi * first / p.bins) <= 1e-9,
                     "a periodic strip reads its lowest zero-cost shift", r ? fz::text(r->angle) : "nothing");
       }
     }
@@ -140,7 +142,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::optional<topo::CompassReading> r = compass->rotation(live, reference);
     check_reading(r, p);
     if (period(reference, std::min(p.bins - 1, 2 * max_shift + 1)) == 0 && std::abs(k) < max_shift) {
-      fz::require(r.has_value() && r->ssd == 0.0 && fz::near(r->angle, 2.0 * kPi * k / p.bins, 1e-12),
+      fz::require(r.has_value() && r->ssd == 0.0 && fz::near(r->angle, 2.0 * kPi * k / p.bins, 1e-9),
                   "a strip shifted by k bins reads k bins", std::to_string(k) + " bins, read " + (r ? fz::text(r->angle) : "nothing"));
     }
   }

@@ -131,3 +131,29 @@ TEST(EgomotionSampler, BadInputThrowsNamingTheFunctionAndArgument) {
   // After the rejected frames the sampler still holds the frame at 1.0 s: a later one is accepted.
   EXPECT_NO_THROW((void)sampler.observe(frame(grey, 1.25)));
 }
+
+// A copy keeps its own previous frame: after the original has observed two more frames, the
+// copy's next interval is still the one from the frame both had seen (as a fresh sampler's),
+// not one from the original's latest frame.
+TEST(EgomotionSampler, ACopyKeepsItsOwnPreviousFrame) {
+  const tb::OmniArena arena(tb::OmniArena::small());
+  tb::OmniRobot::Params rp;
+  rp.dt = kDt;
+  tb::OmniRobot robot(arena, {2.5, 3.0, -kPi / 2}, rp);
+  robot.command_velocity({0.2, 0.0, 0.0});
+  std::vector<sm::robot::Frame> frames(4);
+  for (sm::robot::Frame& f : frames) robot.grab_into(f);
+  nav::EgomotionSampler original(arena.camera(), nav::EgomotionSampler::Params{});
+  (void)original.observe(frames[0]);
+  nav::EgomotionSampler copy = original;
+  (void)original.observe(frames[1]);
+  (void)original.observe(frames[3]);
+  const std::optional<Eigen::Vector2d> from_copy = copy.observe(frames[1]);
+  nav::EgomotionSampler fresh(arena.camera(), nav::EgomotionSampler::Params{});
+  (void)fresh.observe(frames[0]);
+  const std::optional<Eigen::Vector2d> expected = fresh.observe(frames[1]);
+  ASSERT_TRUE(expected.has_value());
+  ASSERT_TRUE(from_copy.has_value());
+  EXPECT_EQ(from_copy->x(), expected->x());
+  EXPECT_EQ(from_copy->y(), expected->y());
+}

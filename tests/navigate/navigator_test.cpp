@@ -16,6 +16,7 @@
 #include <sensorimotor/vocabulary/motor_vocabulary.hpp>
 
 #include <sensorimotor_test.hpp>
+#include "allocation_counter.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -476,11 +477,9 @@ class Script final : public sm::robot::Camera {
 // own), then node 1's image (the follower re-localises there: 1), the wall again (lost on
 // 1 → 2), then node 2's image turned by 25°: too far from every node for the follower's plain
 // SSD, but the navigator's compass undoes the turn and re-localises at node 2 (2). Two more
-// frames there, then the stream ends: relocalizations must be 2.
-// DISABLED: gives 1. After its own re-localisation navigate() restarts the follower
-// (RouteFollower::start zeroes Step::relocalizations) but keeps follower_relocalizations, so
-// the next frame adds 0 − 1. Enable with the fix (follower_relocalizations =
-// again.relocalizations; in src/navigate/navigator.cpp's lost branch).
+// frames there, then the stream ends: relocalizations must be 2 (RouteFollower::start zeroes
+// the follower's count after the navigator's own re-localisation, and the loop takes that into
+// account).
 TEST(Navigator, CountsTheFollowersAndItsOwnRelocalisations) {
   topo::TopologicalMap map({166, 166});
   std::vector<cv::Mat> nodes;
@@ -548,4 +547,65 @@ TEST(Navigator, BadInputThrowsNamingTheFunctionAndArgument) {
   SM_EXPECT_INVALID((void)navigator.navigate(floats, base, 1), "MapImager::convert", "frame");
   EXPECT_EQ(base.last.vx, 0.0);  // a frame that throws stops the base
   EXPECT_EQ(base.last.omega, 0.0);
+}
+
+namespace {
+
+// The robot behind the interfaces allocates as it renders; its allocations are counted apart,
+// and a step is the interval between two grabs.
+class CountedRobot final : public sm::robot::Camera, public sm::robot::MobileBase {
+ public:
+  explicit CountedRobot(tb::OmniRobot& r) : r_(r) { steps.reserve(100000); }
+  bool grab_into(sm::robot::Frame& frame) override {
+    steps.push_back(sm::test::allocation_count() - inside_);
+    const std::size_t before = sm::test::allocation_count();
+    const bool ok = r_.grab_into(frame);
+    inside_ += sm::test::allocation_count() - before;
+    return ok;
+  }
+  [[nodiscard]] cv::Size size() const override { return r_.size(); }
+  void command_velocity(const sm::robot::PlanarVelocity& v) override { r_.command_velocity(v); }
+  std::vector<std::size_t> steps;  // allocations outside the robot up to each grab
+
+ private:
+  tb::OmniRobot& r_;
+  std::size_t inside_ = 0;
+};
+
+}  // namespace
+
+TEST(NavigatorAllocation, StepsAllocateNothingOnceRunning) {
+  const World& w = world();
+  nav::Navigator navigator(w.map(), nav::Navigator::word_velocities(*w.vocabulary, kSpeed), params());
+  tb::OmniRobot robot(arena(), near_node(0), noisy(7));
+  CountedRobot counted(robot);
+  nav::NavigationResult r;
+  r.reached.reserve(64);
+  navigator.navigate(counted, counted, w.last(), r);
+  ASSERT_EQ(name(r.status), "arrived");
+  ASSERT_GE(r.reached.size(), 4U) << "the run must meet new nodes for the test to cover them";
+  ASSERT_GE(counted.steps.size(), 20U);
+  // Step 1 (the first frame) localises, plans and sizes the scratch images; every later step
+  // allocates nothing outside the robot, those that reach a node too.
+  for (std::size_t i = 2; i < counted.steps.size(); ++i) {
+    EXPECT_EQ(counted.steps[i] - counted.steps[i - 1], 0U) << "step " << i;
+  }
+}
+
+// MapImager::convert of frames that need the grey conversion, the area resize and the blur
+// allocates nothing after the first.
+TEST(MapImagerAllocation, ConvertAllocatesNothingAfterTheFirstFrame) {
+  for (const cv::Size size : {cv::Size(320, 320), cv::Size(166, 166), cv::Size(500, 333)}) {
+    cv::Mat frame(size, CV_8UC3);
+    cv::randu(frame, 0, 256);
+    nav::MapImager imager;
+    cv::Mat out;
+    imager.convert(frame, out);
+    (void)imager.convert(frame);
+    const std::size_t before = sm::test::allocation_count();
+    for (int k = 0; k < 3; ++k) imager.convert(frame, out);
+    (void)imager.convert(frame);
+    (void)imager.convert(frame);
+    EXPECT_EQ(sm::test::allocation_count() - before, 0U) << size;
+  }
 }

@@ -31,3 +31,23 @@ TEST(TopomapAllocation, SsdLocalizeAndValleyAllocateNothing) {
   EXPECT_EQ(node, 5 * 20);
   EXPECT_GT(total, 0.0);
 }
+
+// The compass's per-frame calls: unwrap() into a strip of its size and rotation().
+TEST(TopomapAllocation, CompassUnwrapAndRotationAllocateNothing) {
+  topo::PanoramicCompass compass(topo::PanoramicCompass::Params{});
+  cv::Mat image(166, 166, CV_8UC1);
+  cv::RNG rng(4);
+  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+  const cv::Mat reference = compass.unwrap(image);
+  cv::Mat strip;
+  compass.unwrap(image, strip);
+  (void)compass.rotation(strip, reference);
+  const std::size_t before = sm::test::allocation_count();
+  double angles = 0.0;
+  for (int n = 0; n < 5; ++n) {
+    compass.unwrap(image, strip);
+    angles += compass.rotation(strip, reference).value().angle;
+  }
+  EXPECT_EQ(sm::test::allocation_count() - before, 0u);
+  EXPECT_EQ(angles, 0.0);
+}

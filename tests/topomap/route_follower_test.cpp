@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -231,6 +232,59 @@ TEST(ValleyDetector, MaxMinimumIgnoresWanderingsFarFromEveryPlace) {
   for (double d : {0.004, 0.002, 0.0004}) EXPECT_FALSE(with.push(d));
   EXPECT_TRUE(with.push(0.0008));
   sm::test::expect_invalid_argument([&] { with.prime(std::nan("")); }, {"ValleyDetector::prime", "value"}, "NaN");
+}
+
+// The strip is S(r_i, φ_j) = I(c + r_i (cos φ_j, sin φ_j)), bilinear, 0 outside the image:
+// against cv::remap of the same points (which quantises them to 1/32 px and rounds to a grey
+// level), within one grey level on a smooth image, for a ring inside the image and one that
+// leaves it (r_max past the border).
+TEST(PanoramicCompass, UnwrapSamplesTheRingsAsCvRemap) {
+  cv::Mat image(120, 100, CV_8UC1);
+  cv::RNG rng(5);
+  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(image, image, cv::Size(), 3.0);
+  for (const double r_max : {40.0, 70.0}) {
+    topo::PanoramicCompass::Params p;
+    p.image_size = image.size();
+    p.centre = {47.3, 61.8};
+    p.r_min = 6.5;
+    p.r_max = r_max;
+    p.rings = 9;
+    p.bins = 200;
+    topo::PanoramicCompass compass(p);
+    const cv::Mat strip = compass.unwrap(image);
+    ASSERT_EQ(strip.type(), CV_32FC1);
+    ASSERT_EQ(strip.size(), cv::Size(200, 9));
+    cv::Mat map_x(9, 200, CV_32FC1), map_y(9, 200, CV_32FC1);
+    for (int i = 0; i < 9; ++i) {
+      const double r = p.r_min + (p.r_max - p.r_min) * i / 8.0;
+      for (int j = 0; j < 200; ++j) {
+        map_x.at<float>(i, j) = static_cast<float>(p.centre.x + r * std::cos(2.0 * kPi * j / 200));
+        map_y.at<float>(i, j) = static_cast<float>(p.centre.y + r * std::sin(2.0 * kPi * j / 200));
+      }
+    }
+    cv::Mat theirs;
+    cv::remap(image, theirs, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    int outside = 0, compared = 0;
+    double worst = 0.0;
+    for (int i = 0; i < 9; ++i) {
+      for (int j = 0; j < 200; ++j) {
+        const double x = map_x.at<float>(i, j), y = map_y.at<float>(i, j);
+        if (x <= -1.0 || y <= -1.0 || x >= image.cols || y >= image.rows) {
+          ++outside;
+          EXPECT_EQ(strip.at<float>(i, j), 0.0f) << i << ", " << j;
+        } else if (x >= 0.0 && y >= 0.0 && x <= image.cols - 1.0 && y <= image.rows - 1.0) {
+          ++compared;
+          worst = std::max(worst, std::abs(strip.at<float>(i, j) - theirs.at<unsigned char>(i, j)) * 1.0);
+        }
+      }
+    }
+    EXPECT_LE(worst, 1.0) << r_max;
+    EXPECT_GT(compared, 1000) << r_max;
+    if (r_max > 60.0) {
+      EXPECT_GT(outside, 50);
+    }
+  }
 }
 
 // A textured disc rotated by β about the centre (clockwise as displayed: +φ) reads α = β.

@@ -3,9 +3,12 @@
 /// The image a topological map holds for a camera frame (003 §4: omnidirectional images
 /// "subsampled to 166 × 166"), smoothed so that the SSD between places varies over metres.
 
+#include <sensorimotor/core/deep_mat.hpp>
 #include <sensorimotor/core/validate.hpp>
 
 #include <opencv2/core.hpp>
+
+#include <vector>
 
 namespace sensorimotor::navigate {
 
@@ -25,7 +28,7 @@ struct MapImageParams {
 class MapImager {
  public:
   MapImager() : MapImager(MapImageParams{}) {}
-  explicit MapImager(const MapImageParams& params) : p_(params) { p_.validate(); }
+  explicit MapImager(const MapImageParams& params);
 
   [[nodiscard]] const MapImageParams& params() const { return p_; }
 
@@ -39,8 +42,16 @@ class MapImager {
   }
 
  private:
+  void resize_area(const cv::Mat& in, cv::Mat& out);
+  void blur(const cv::Mat& in, cv::Mat& out);
+
   MapImageParams p_;
-  cv::Mat gray_, resized_, out_;
+  std::vector<float> taps_;  // g_0 … g_R of the Gaussian, normalised over −R … R
+  DeepMat gray_, resized_, out_;
+  std::vector<float> padded_, horizontal_, accumulator_;  // a row, the horizontal pass, a row's sums
+  cv::Size area_from_;  // the input size of the resize weights below
+  std::vector<int> x_first_, x_index_, y_first_, y_index_;
+  std::vector<float> x_weight_, y_weight_;
 };
 
 }  // namespace sensorimotor::navigate

@@ -3,6 +3,7 @@
 /// Building the topological map while the robot follows a demonstrator (003 §3-4): egomotion
 /// from the omnidirectional flow, classified into motor words, feeds the map builder.
 
+#include <sensorimotor/core/deep_mat.hpp>
 #include <sensorimotor/egomotion/egomotion_estimator.hpp>
 #include <sensorimotor/egomotion/flow_tracker.hpp>
 #include <sensorimotor/egomotion/spherical_flow.hpp>
@@ -63,7 +64,7 @@ class EgomotionSampler {
   egomotion::EgomotionEstimator estimator_;
   egomotion::SphereFlow sphere_;
   egomotion::Egomotion estimate_;
-  cv::Mat prev_, next_;
+  DeepMat prev_, next_;  // deep on copy: a copy observes on its own
   double prev_stamp_ = 0.0;
   bool has_prev_ = false;
 };
@@ -117,7 +118,7 @@ class Mapper {
   MapImager imager_;
   topomap::MapBuilder builder_;
   std::optional<topomap::PanoramicCompass> compass_;
-  cv::Mat last_image_, node_strip_, live_strip_;
+  DeepMat last_image_, node_strip_, live_strip_;
   std::optional<int> word_;
 };
 

@@ -3,6 +3,7 @@
 /// Navigating the topological map with motor words (003 §4): localise, plan, and run the
 /// route's words one link at a time through the robot's camera and base.
 
+#include <sensorimotor/core/deep_mat.hpp>
 #include <sensorimotor/navigate/map_image.hpp>
 #include <sensorimotor/robot/camera.hpp>
 #include <sensorimotor/robot/mobile_base.hpp>
@@ -93,8 +94,14 @@ class Navigator {
   ///         (named by MapImager::convert).
   NavigationResult navigate(robot::Camera& camera, robot::MobileBase& base, int goal);
 
+  /// As above, into a caller-owned result whose `reached` keeps its capacity: once the
+  /// navigator has seen the map's nodes (their compass strips are unwrapped on first use), a
+  /// frame allocates nothing while `reached` fits its capacity and the route is not planned
+  /// anew (a re-localisation plans).
+  void navigate(robot::Camera& camera, robot::MobileBase& base, int goal, NavigationResult& out);
+
  private:
-  NavigationResult run(robot::Camera& camera, robot::MobileBase& base, int goal);
+  void run(robot::Camera& camera, robot::MobileBase& base, int goal, NavigationResult& result);
   robot::PlanarVelocity command(const topomap::RouteFollower::Step& step, const cv::Mat& image);
   const topomap::RouteFollower::Step& follow(const cv::Mat& image);
   std::optional<topomap::CompassReading> compass_reading(const cv::Mat& image, int node);
@@ -107,8 +114,8 @@ class Navigator {
   MapImager imager_;
   topomap::RouteFollower follower_;
   std::optional<topomap::PanoramicCompass> compass_;
-  std::vector<cv::Mat> node_strips_;  // the compass strip of each node, computed on first use
-  cv::Mat live_strip_, rotated_;
+  std::vector<DeepMat> node_strips_;  // the compass strip of each node
+  DeepMat live_strip_, rotated_;
   bool live_unwrapped_ = false;  // live_strip_ holds this frame's strip
   robot::Frame frame_;
 };

@@ -3,10 +3,10 @@
 /// A visual compass for omnidirectional images: the rotation about the mirror's axis between two
 /// images of nearby places, from the circular shift that best aligns their panoramic strips.
 
+#include <sensorimotor/core/image.hpp>
 #include <sensorimotor/core/validate.hpp>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -67,16 +67,12 @@ class PanoramicCompass {
 
   explicit PanoramicCompass(const Params& params) : p_(params) {
     p_.validate();
-    map_x_.create(p_.rings, p_.bins, CV_32FC1);
-    map_y_.create(p_.rings, p_.bins, CV_32FC1);
+    taps_.reserve(static_cast<std::size_t>(p_.rings) * static_cast<std::size_t>(p_.bins));
     for (int i = 0; i < p_.rings; ++i) {
       const double r = p_.rings == 1 ? 0.5 * (p_.r_min + p_.r_max) : p_.r_min + (p_.r_max - p_.r_min) * i / (p_.rings - 1);
-      auto* mx = map_x_.ptr<float>(i);
-      auto* my = map_y_.ptr<float>(i);
       for (int j = 0; j < p_.bins; ++j) {
         const double phi = 2.0 * kPi * j / p_.bins;
-        mx[j] = static_cast<float>(p_.centre.x + r * std::cos(phi));
-        my[j] = static_cast<float>(p_.centre.y + r * std::sin(phi));
+        taps_.push_back(bilinear_taps(p_.image_size, p_.centre.x + r * std::cos(phi), p_.centre.y + r * std::sin(phi)));
       }
     }
     max_shift_ = std::max(1, std::min(p_.bins / 2, static_cast<int>(std::floor(p_.max_angle * p_.bins / (2.0 * kPi)))));
@@ -85,12 +81,17 @@ class PanoramicCompass {
   [[nodiscard]] const Params& params() const { return p_; }
 
   /// The panoramic strip of `image` (CV_8UC1 of image_size) into `strip` (CV_32FC1, rings ×
-  /// bins, reused when it has that size); samples outside the image read 0.
+  /// bins, reused when it has that size): bilinear in float (core/image.hpp's bilinear_taps),
+  /// pixels outside the image reading 0. Allocates nothing when `strip` has its size.
   /// \throws InvalidArgument on another type or size.
   void unwrap(const cv::Mat& image, cv::Mat& strip) {
     check::image_type_size(image, CV_8UC1, p_.image_size, "PanoramicCompass::unwrap", "image");
-    cv::remap(image, gray_, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
-    gray_.convertTo(strip, CV_32F);
+    strip.create(p_.rings, p_.bins, CV_32FC1);
+    const BilinearTaps* t = taps_.data();
+    for (int i = 0; i < p_.rings; ++i) {
+      float* row = strip.ptr<float>(i);
+      for (int j = 0; j < p_.bins; ++j) row[j] = bilinear_sample(image, *t++);
+    }
   }
   [[nodiscard]] cv::Mat unwrap(const cv::Mat& image) {
     cv::Mat strip;
@@ -173,9 +174,8 @@ class PanoramicCompass {
   }
 
   Params p_;
-  cv::Mat map_x_, map_y_;
+  std::vector<BilinearTaps> taps_;  // of each strip sample, ring by ring
   int max_shift_ = 1;
-  cv::Mat gray_;              // scratch of unwrap()
   std::vector<double> cost_;  // scratch of rotation()
 };
 
