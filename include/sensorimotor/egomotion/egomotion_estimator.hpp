@@ -169,11 +169,6 @@ class EgomotionEstimator {
     const double inv2 = inv * inv;
     for (std::size_t i = 0; i < n; ++i) w[i] = 1.0 / (1.0 + e[i] * e[i] * inv2);
   }
-  double weighted_cost() const {
-    double cost = 0.0;
-    for (std::size_t i = 0; i < P_->size(); ++i) cost += w_[i] * e_[i] * e_[i];
-    return cost;
-  }
   // Ω minimising Σ wᵢ eᵢ² for a fixed T (3×3 normal equations; planar: ω_z only).
   Eigen::Vector3d solve_omega(const Eigen::Vector3d& T) const;
   Eigen::Vector3d linear_start() const;
