@@ -21,6 +21,25 @@ void MapImageParams::validate() const {
   check::in_range(blur_sigma, 0.0, 64.0, fn, "blur_sigma");
 }
 
+namespace {
+
+// cv::cvtColor's COLOR_BGR2GRAY for 8-bit images, bit for bit: Y = (3735 B + 19235 G + 9798 R +
+// 2¹⁴) >> 15, 0.114 B + 0.587 G + 0.299 R in OpenCV 4's 15-bit fixed point (its weights sum to
+// 2¹⁵; test MapImager.GreyIsOpenCvsBgr2GrayExactly). Its own loop because cvtColor runs through
+// OpenCV's thread pool, whose workers allocate as they start on a large frame.
+void bgr_to_gray(const cv::Mat& bgr, cv::Mat& gray) {
+  gray.create(bgr.size(), CV_8UC1);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const auto* src = bgr.ptr<std::uint8_t>(y);
+    auto* dst = gray.ptr<std::uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x, src += 3) {
+      dst[x] = static_cast<std::uint8_t>((3735 * src[0] + 19235 * src[1] + 9798 * src[2] + (1 << 14)) >> 15);
+    }
+  }
+}
+
+}  // namespace
+
 void MapImager::convert(const cv::Mat& frame, cv::Mat& out) {
   constexpr const char* fn = "MapImager::convert";
   check::image_not_empty(frame, fn, "frame");
@@ -29,7 +48,7 @@ void MapImager::convert(const cv::Mat& frame, cv::Mat& out) {
   }
   const cv::Mat* gray = &frame;
   if (frame.type() == CV_8UC3) {
-    cv::cvtColor(frame, gray_, cv::COLOR_BGR2GRAY);
+    bgr_to_gray(frame, gray_);
     gray = &gray_;
   }
   const cv::Mat* sized = gray;

@@ -72,6 +72,17 @@ double max_difference(const cv::Mat& a, const cv::Mat& b) {
 
 }  // namespace
 
+// The grey image is cv::cvtColor's COLOR_BGR2GRAY bit for bit (random BGR, a view, no blur).
+TEST(MapImager, GreyIsOpenCvsBgr2GrayExactly) {
+  cv::Mat big(220, 260, CV_8UC3);
+  cv::RNG(15).fill(big, cv::RNG::UNIFORM, 0, 256);
+  const cv::Mat frame = big(cv::Rect(3, 5, 241, 197));
+  nav::MapImager imager(nav::MapImageParams{frame.size(), 0.0});
+  cv::Mat theirs;
+  cv::cvtColor(frame, theirs, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(max_difference(imager.convert(frame), theirs), 0.0);
+}
+
 // Shrinking by pixel-area averaging: cv::resize's INTER_AREA on noise (the hardest case for
 // rounding), integer and fractional factors, within one grey level.
 TEST(MapImager, ShrinksAsOpenCvsAreaResize) {

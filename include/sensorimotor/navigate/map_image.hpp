@@ -19,8 +19,8 @@ struct MapImageParams {
   void validate() const;
 };
 
-/// Turns a camera frame into a map image: grey (cv::COLOR_BGR2GRAY for CV_8UC3, as is for
-/// CV_8UC1), resized to `size` by pixel-area averaging, then blurred by a Gaussian of σ =
+/// Turns a camera frame into a map image: grey (cv::COLOR_BGR2GRAY bit for bit, in its own loop,
+/// for CV_8UC3; as is for CV_8UC1), resized to `size` by pixel-area averaging, then blurred by a Gaussian of σ =
 /// blur_sigma px. With the 2-20 cm textures of an indoor scene, the unsmoothed SSD saturates
 /// within about 0.3 m and 5° of a node (docs/navigate.md); at σ = 4 px it rises smoothly over
 /// about a metre and 10°, so a robot that runs a word open-loop still meets the valley of the
