@@ -18,8 +18,11 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -133,7 +136,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const sv::ImageJacobian J_im = sv::image_jacobian(obs.A, obs.p);
         parallel = J_im.row(0).stableNormalized().cross(J_im.row(1).stableNormalized()).norm() <= 1e-10;
       }
-      fz::require(overflow || parallel, "step rejects valid arguments only when they overflow the task or the axes are parallel",
+      // ... or when the task matrix has a singular value so small (kept: above DBL_MIN) that
+      // 1/σ times a task error of at most 1e100 leaves double: σ below 1e-200, read from the
+      // solver's message.
+      bool singular = false;
+      const std::size_t at = message.find("sigma_min = ");
+      if (at != std::string::npos) singular = std::strtod(message.c_str() + at + 12, nullptr) < 1e-200;
+      fz::require(overflow || parallel || singular,
+                  "step rejects valid arguments only when they overflow the task, the axes are parallel or J is numerically singular",
                   message);
       continue;
     }
@@ -164,11 +174,26 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const sv::JointMatrix P = controller->solver().null_space_projector();
     const Eigen::VectorXd expected = pinv * cmd->task + P * cmd->q_n;
     const double magnitude = (pinv.cwiseAbs() * cmd->task.cwiseAbs()).maxCoeff() + cmd->q_n.cwiseAbs().maxCoeff();
-    // (A task error below 1e-290 makes the solver's Uᵀ e denormal, with few significant bits,
-    // while the formed J^# e keeps them: as in the task_solver target, compare only above it.)
+    // The bounds of the task_solver target (findings 47, 55, 65): componentwise (|J^#| |e|)
+    // where the formed J^# has no cancellation, otherwise the SVD's normwise bound, ε-sized
+    // relative to |J^#| |e| + |q_n| in 2-norms; no comparison where the products pass through
+    // denormals or overflow: a task error below 1e-290 (the solver's Uᵀ e is denormal), a
+    // product below 1e-250, a formed J^# beyond double (a σ near DBL_MIN) or with entries below
+    // 1e-290, a task matrix beyond 1e150 or below 1e-150.
     const double gap = (cmd->dq - expected).cwiseAbs().maxCoeff();
-    fz::require(gap <= 1e-9 * (1e-300 + magnitude) || fz::max_abs(cmd->task) < 1e-290, "dq = J# e + P q_n (eq. 7, 11)",
-                "gap " + fz::text(gap) + ", magnitude " + fz::text(magnitude) + ", |e| " + fz::text(fz::max_abs(cmd->task)));
+    const double task_max = J.cwiseAbs().maxCoeff();
+    double pinv_min = std::numeric_limits<double>::infinity();
+    for (Eigen::Index c = 0; c < pinv.cols(); ++c) {
+      for (Eigen::Index r = 0; r < pinv.rows(); ++r) {
+        if (pinv(r, c) != 0.0) pinv_min = std::min(pinv_min, std::abs(pinv(r, c)));
+      }
+    }
+    const double normwise = 1e-12 * (pinv.stableNorm() * cmd->task.stableNorm() + cmd->q_n.stableNorm());
+    fz::require(gap <= 1e-9 * (1e-300 + magnitude) || gap <= normwise || fz::max_abs(cmd->task) < 1e-290 ||
+                    magnitude < 1e-250 || !(magnitude < 1e300) || pinv_min < 1e-290 || task_max > 1e150 || task_max < 1e-150,
+                "dq = J# e + P q_n (eq. 7, 11)",
+                "gap " + fz::text(gap) + ", magnitude " + fz::text(magnitude) + ", normwise " + fz::text(normwise) +
+                    ", |e| " + fz::text(fz::max_abs(cmd->task)) + ", |J| " + fz::text(task_max));
     // The camera ray: unit, a null vector of J_im, away from the camera (eq. 3).
     const Eigen::Vector3d& N = controller->camera_ray();
     fz::require(fz::all_finite(N) && std::abs(N.norm() - 1.0) <= 1e-9, "N_im is a unit vector",
@@ -176,10 +201,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const sv::ImageJacobian J_im = sv::image_jacobian(obs.A, obs.p);
     const double jmax = J_im.cwiseAbs().maxCoeff();
     fz::require((J_im * N).cwiseAbs().maxCoeff() <= 1e-6 * jmax, "J_im N_im = 0");
-    const Eigen::Vector3d C = sv::camera_centre(obs.A);
-    const Eigen::Vector3d ray = obs.p - C;
-    if (fz::all_finite(ray) && ray.norm() > 1e-9 * (1.0 + C.norm())) {
-      fz::require(N.dot(ray) > 0.0, "N_im points away from the camera");
+    // Only where the optical centre is finite: camera_centre rightly throws when −M⁻¹ a leaves
+    // double, which an A that projects p can still do (as in the servo_geometry target, finding 51).
+    Eigen::Vector3d C;
+    if (fz::attempt([&] { C = sv::camera_centre(obs.A); }, {"camera_centre"})) {
+      const Eigen::Vector3d ray = obs.p - C;
+      if (fz::all_finite(ray) && ray.norm() > 1e-9 * (1.0 + C.norm())) {
+        fz::require(N.dot(ray) > 0.0, "N_im points away from the camera");
+      }
     }
   }
   return 0;
