@@ -1,5 +1,6 @@
 // The map image, the egomotion sampler and the mapper of the navigate loop (003 §2-4).
 #include <sensorimotor/navigate/mapper.hpp>
+#include <sensorimotor/core/image.hpp>
 
 #include <opencv2/imgproc.hpp>
 
@@ -67,15 +68,7 @@ MapImager::MapImager(const MapImageParams& params) : p_(params) {
   p_.validate();
   if (p_.blur_sigma <= 0.0) return;
   // The radius of cv::GaussianBlur's kernel for 8-bit images and this σ: ksize = round(6σ + 1) | 1.
-  const int radius = (cvRound(6.0 * p_.blur_sigma + 1.0) | 1) / 2;
-  std::vector<double> g(static_cast<std::size_t>(radius) + 1);
-  double total = 0.0;
-  for (int k = 0; k <= radius; ++k) {
-    const double t = k / p_.blur_sigma;  // (k/σ)², not k²/σ²: σ² underflows for σ below 1e-154
-    g[static_cast<std::size_t>(k)] = std::exp(-0.5 * t * t);
-    total += k == 0 ? g[0] : 2.0 * g[static_cast<std::size_t>(k)];
-  }
-  for (const double v : g) taps_.push_back(static_cast<float>(v / total));
+  taps_ = gaussian_taps(p_.blur_sigma, (cvRound(6.0 * p_.blur_sigma + 1.0) | 1) / 2);
 }
 
 namespace {

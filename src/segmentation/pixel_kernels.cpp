@@ -1,6 +1,7 @@
 // Run-time choice of the segmentation's compiled passes, the smoothing taps and smooth_bgr.
 #include "kernels.hpp"
 
+#include <sensorimotor/core/image.hpp>
 #include <sensorimotor/core/validate.hpp>
 #include <sensorimotor/segmentation/smoothing.hpp>
 
@@ -32,17 +33,7 @@ SegmentationSimd fastest_segmentation_simd() {
 }
 
 std::vector<float> gaussian_taps(double sigma) {
-  const int radius = sigma > 0.0 ? static_cast<int>(std::ceil(3.0 * sigma)) : 0;
-  std::vector<double> w(static_cast<std::size_t>(radius) + 1);
-  double total = 0.0;
-  for (int k = 0; k <= radius; ++k) {
-    const double t = k / sigma;  // not k² / σ²: σ² underflows to 0 below 1e-154 and 0/0 is NaN
-    w[static_cast<std::size_t>(k)] = sigma > 0.0 ? std::exp(-0.5 * t * t) : 1.0;
-    total += k == 0 ? w[0] : 2.0 * w[static_cast<std::size_t>(k)];
-  }
-  std::vector<float> taps(w.size());
-  for (std::size_t k = 0; k < w.size(); ++k) taps[k] = static_cast<float>(w[k] / total);
-  return taps;
+  return sensorimotor::gaussian_taps(sigma, sigma > 0.0 ? static_cast<int>(std::ceil(3.0 * sigma)) : 0);
 }
 
 int plane_stride(int width) { return (width + kPlaneAlign - 1) / kPlaneAlign * kPlaneAlign; }

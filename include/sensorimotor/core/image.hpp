@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace sensorimotor {
 
@@ -20,6 +21,24 @@ namespace sensorimotor {
 /// \param gray  output, CV_8UC1 of the same size (reallocated only when needed).
 /// \throws InvalidArgument when `bgr` is empty or not CV_8UC3.
 void mean_gray(const cv::Mat& bgr, cv::Mat& gray);
+
+/// The half-kernel g_0 … g_R of a Gaussian of σ px sampled at the integers −R … R and
+/// normalised over them: g_k = exp(−(k/σ)²/2) / Σ_{|j|≤R} exp(−(j/σ)²/2), computed in double and
+/// stored as float; (k/σ)² rather than k²/σ², which is NaN at k = 0 once σ² underflows (σ below
+/// 1e-154). σ = 0 with R = 0 gives {1}, the identity. The caller picks R (each module states its
+/// rule: ⌈3σ⌉ for the segmentation, OpenCV's 8-bit kernel size for the navigation map image).
+inline std::vector<float> gaussian_taps(double sigma, int radius) {
+  std::vector<double> w(static_cast<std::size_t>(radius) + 1);
+  double total = 0.0;
+  for (int k = 0; k <= radius; ++k) {
+    const double t = sigma > 0.0 ? k / sigma : 0.0;
+    w[static_cast<std::size_t>(k)] = std::exp(-0.5 * t * t);
+    total += k == 0 ? w[0] : 2.0 * w[static_cast<std::size_t>(k)];
+  }
+  std::vector<float> taps(w.size());
+  for (std::size_t k = 0; k < w.size(); ++k) taps[k] = static_cast<float>(w[k] / total);
+  return taps;
+}
 
 /// The four taps of a bilinear sample of a single-channel image at (x, y) px, pixel centres at
 /// integer coordinates (as cv::remap and cv::warpAffine): with (x₀, y₀) = ⌊(x, y)⌋ and

@@ -94,10 +94,10 @@ class Navigator {
   ///         (named by MapImager::convert).
   NavigationResult navigate(robot::Camera& camera, robot::MobileBase& base, int goal);
 
-  /// As above, into a caller-owned result whose `reached` keeps its capacity: once the
-  /// navigator has seen the map's nodes (their compass strips are unwrapped on first use), a
-  /// frame allocates nothing while `reached` fits its capacity and the route is not planned
-  /// anew (a re-localisation plans).
+  /// As above, into a caller-owned result whose `reached` keeps its capacity: after the first
+  /// frame (which localises and plans) a frame allocates nothing while `reached` fits its
+  /// capacity and the route is not planned anew (a re-localisation plans). The nodes' compass
+  /// strips are unwrapped when the navigator is built.
   void navigate(robot::Camera& camera, robot::MobileBase& base, int goal, NavigationResult& out);
 
  private:
