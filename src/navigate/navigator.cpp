@@ -3,16 +3,12 @@
 #include <sensorimotor/topomap/ssd.hpp>
 #include <sensorimotor/core/image.hpp>
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
-#include <cstdint>
 #include <limits>
 #include <string>
 #include <utility>
 
 namespace sensorimotor::navigate {
-
 
 topomap::RouteFollowerParams NavigatorParams::default_follower() {
   topomap::RouteFollowerParams p;
