@@ -232,6 +232,8 @@ int main(int argc, char** argv) {
     np.compass = cp;
     np.compass->max_angle = kPi;  // mid-arc both ends of a link can be 45° away in heading
     np.heading_sign = -1.0;  // this camera turns the image by −Δθ (tests: topomap.PanoramicCompass)
+    np.lateral_gain = 3.0;                 // steer back onto the demonstrated line (PanoramicCompass::displacement)
+    np.forward_bearing = kPi / 2;          // this camera shows the robot's forward axis straight down the image
     nav::Navigator navigator(map, nav::Navigator::word_velocities(vocabulary, kSpeed), np);
     std::mt19937_64 rng(static_cast<std::uint64_t>(seed) * 7919u);
     std::uniform_int_distribution<int> pick(0, map.size() - 1);

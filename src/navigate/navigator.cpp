@@ -3,6 +3,7 @@
 #include <sensorimotor/topomap/ssd.hpp>
 #include <sensorimotor/core/image.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -16,9 +17,10 @@ topomap::RouteFollowerParams NavigatorParams::default_follower() {
   p.valley.rise = 0.00005;
   p.valley.max_minimum = 0.002;
   p.valley.persistence = 1;
+  p.valley.shallow_rise = 0.0004;
   p.lost_ssd = 0.004;
   p.relocalize_ssd = 0.0015;
-  p.miss_rise = 0.001;
+  p.miss_rise = 0.002;
   p.lost_frames = 12;
   p.max_link_frames = 600;
   return p;
@@ -36,6 +38,13 @@ void NavigatorParams::validate() const {
   check::in_range(steer_gain, 0.0, 100.0, fn, "steer_gain");
   check::finite(straight_omega, fn, "straight_omega");
   check::non_negative(straight_omega, fn, "straight_omega");
+  check::finite(lateral_gain, fn, "lateral_gain");
+  check::in_range(lateral_gain, 0.0, 1000.0, fn, "lateral_gain");
+  check::finite(max_lateral_angle, fn, "max_lateral_angle");
+  check::in_range(max_lateral_angle, 0.0, 1.5707963267948966, fn, "max_lateral_angle");
+  check::finite(lateral_ssd, fn, "lateral_ssd");
+  if (!(lateral_ssd > 0.0 && lateral_ssd <= 1.0)) check::fail(fn, "lateral_ssd", "must be in (0, 1]", check::to_text(lateral_ssd));
+  check::finite(forward_bearing, fn, "forward_bearing");
   check::finite(search_omega, fn, "search_omega");
   check::finite(still_speed, fn, "still_speed");
   check::non_negative(still_speed, fn, "still_speed");
@@ -138,9 +147,22 @@ const topomap::RouteFollower::Step& Navigator::follow(const cv::Mat& image) {
 robot::PlanarVelocity Navigator::command(const topomap::RouteFollower::Step& step, const cv::Mat& image) {
   robot::PlanarVelocity v = velocities_[static_cast<std::size_t>(*step.word)];
   if (!compass_ || std::abs(v.omega) >= p_.straight_omega || step.next < 0) return v;
-  const int reference = step.ssd_node <= step.ssd_next ? step.node : step.next;
+  const bool to_node = step.ssd_node <= step.ssd_next;
+  const int reference = to_node ? step.node : step.next;
   const std::optional<topomap::CompassReading> r = compass_reading(image, reference);
-  if (r && std::abs(r->angle) <= p_.hold_max_angle) v.omega -= p_.steer_gain * p_.heading_sign * r->angle;
+  if (!r || std::abs(r->angle) > p_.hold_max_angle) return v;
+  double target = 0.0;
+  const double reference_ssd = to_node ? step.ssd_node : step.ssd_next;
+  if (p_.lateral_gain > 0.0 && reference_ssd <= p_.lateral_ssd && std::abs(v.vx) >= p_.still_speed) {
+    const std::optional<topomap::DisplacementReading> d =
+        compass_->displacement(live_strip_, node_strips_[static_cast<std::size_t>(reference)], r->angle);
+    if (d) {
+      const double across = -d->x * std::sin(p_.forward_bearing) + d->y * std::cos(p_.forward_bearing);
+      const double turn = std::clamp(std::atan(p_.lateral_gain * across), -p_.max_lateral_angle, p_.max_lateral_angle);
+      target = v.vx > 0.0 ? turn : -turn;
+    }
+  }
+  v.omega -= p_.steer_gain * p_.heading_sign * (r->angle - target);
   return v;
 }
 

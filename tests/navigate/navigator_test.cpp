@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -291,6 +292,49 @@ TEST(Navigator, DrivesBackToTheFirstNodeWithTheDualWords) {
   EXPECT_TRUE(stopped(robot));
 }
 
+// Set down 0.15 m to the side of the line the demonstrator drove (the first 2 m run), facing
+// along it, a noise-free robot driven to the end of that run. Holding the heading alone it
+// arrives more than 0.2 m off the line (the compass angle to a node seen from the side carries
+// parallax, so the held heading drifts outward); with lateral_gain 3 (example 07's) it steers
+// back, from either side, and arrives less than 0.09 m off (below 0.6 × the start's) and within
+// 0.3 m of the node's place. With the wrong forward_bearing (turned by π) the correction
+// steers away: the robot is lost or ends farther than 0.15 m off.
+TEST(Navigator, TheLateralCorrectionSteersBackOntoTheDemonstratedLine) {
+  const World& w = world();
+  int end = -1;  // the node where the first run ends (the left turn starts)
+  for (const topo::Link& l : w.map().links()) {
+    if (!l.dual && w.vocabulary->word(l.word).label == "left turn") end = end < 0 ? l.from : std::min(end, l.from);
+  }
+  ASSERT_GE(end, 2);
+  const double line_y = w.pose(0).y;  // the run is along +x at y = 1.5
+  struct Outcome {
+    bool arrived;
+    tb::GroundPose pose;
+  };
+  const auto drive = [&](double gain, double side, double bearing) {
+    nav::Navigator::Params np = params();
+    np.lateral_gain = gain;
+    np.forward_bearing = bearing;
+    nav::Navigator navigator(w.map(), nav::Navigator::word_velocities(*w.vocabulary, kSpeed), np);
+    tb::GroundPose start = w.pose(0);
+    start.y += side;
+    tb::OmniRobot robot(arena(), start, noise_free());
+    const nav::NavigationResult r = navigator.navigate(robot, robot, end);
+    return Outcome{r.arrived(), robot.pose()};
+  };
+  const Outcome held = drive(0.0, 0.15, kPi / 2);
+  EXPECT_TRUE(held.arrived);
+  EXPECT_GT(std::abs(held.pose.y - line_y), 0.2);
+  for (const double side : {0.15, -0.15}) {
+    const Outcome corrected = drive(3.0, side, kPi / 2);
+    EXPECT_TRUE(corrected.arrived) << side;
+    EXPECT_LT(std::abs(corrected.pose.y - line_y), 0.09) << side;
+    EXPECT_LT(distance(corrected.pose, w.pose(end)), 0.3) << side;
+  }
+  const Outcome wrong = drive(3.0, 0.15, -kPi / 2);
+  EXPECT_TRUE(!wrong.arrived || std::abs(wrong.pose.y - line_y) > 0.15);
+}
+
 // "A map saved by one process is navigated by another": the map and the vocabulary go through
 // their files (YAML and JSON) and a navigator built only from what was loaded drives the same
 // route, arriving within 0.4 m of the goal node's place.
@@ -536,6 +580,18 @@ TEST(Navigator, BadInputThrowsNamingTheFunctionAndArgument) {
   p = np;
   p.search_omega = std::nan("");
   SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "search_omega");
+  p = np;
+  p.lateral_gain = -1.0;
+  SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "lateral_gain");
+  p = np;
+  p.max_lateral_angle = 2.0;
+  SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "max_lateral_angle");
+  p = np;
+  p.lateral_ssd = 0.0;
+  SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "lateral_ssd");
+  p = np;
+  p.forward_bearing = std::numeric_limits<double>::infinity();
+  SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "forward_bearing");
 
   nav::Navigator navigator(map, three, np);
   Uniform camera(CV_8UC3);

@@ -234,6 +234,32 @@ TEST(ValleyDetector, MaxMinimumIgnoresWanderingsFarFromEveryPlace) {
   sm::test::expect_invalid_argument([&] { with.prime(std::nan("")); }, {"ValleyDetector::prime", "value"}, "NaN");
 }
 
+// A short link, or a place passed to the side: the SSD comes down from 0.0009 to 0.0007 only
+// (shallower than depth 0.0003) and rises again. Without shallow_rise the place is never
+// passed; with shallow_rise 0.0004 it is passed on the first sample above 0.0007 + 0.0004 (and
+// not on the samples between rise and shallow_rise); a minimum above max_minimum is not.
+TEST(ValleyDetector, ShallowRisePassesAMinimumShallowerThanDepth) {
+  topo::ValleyDetector::Params p;
+  p.depth = 0.0003;
+  p.rise = 0.00005;
+  p.persistence = 1;
+  p.max_minimum = 0.002;
+  topo::ValleyDetector plain(p);
+  p.shallow_rise = 0.0004;
+  topo::ValleyDetector shallow(p);
+  const std::vector<double> ssd{0.0009, 0.0008, 0.0007, 0.0008, 0.0009, 0.00105, 0.0012, 0.0016, 0.0020, 0.0030};
+  std::vector<bool> fired;
+  for (double d : ssd) {
+    EXPECT_FALSE(plain.push(d)) << d;
+    fired.push_back(shallow.push(d));
+  }
+  EXPECT_EQ(fired, (std::vector<bool>{false, false, false, false, false, false, true, true, true, true}));
+  topo::ValleyDetector far(p);
+  for (double d : {0.0030, 0.0025, 0.0028, 0.0031, 0.0036}) EXPECT_FALSE(far.push(d)) << d;
+  p.shallow_rise = 0.00001;  // below rise
+  sm::test::expect_invalid_argument([&] { topo::ValleyDetector{p}; }, {"ValleyDetector::Params::validate", "shallow_rise"}, "rise");
+}
+
 // The strip is S(r_i, φ_j) = I(c + r_i (cos φ_j, sin φ_j)), bilinear, 0 outside the image:
 // against cv::remap of the same points (which quantises them to 1/32 px and rounds to a grey
 // level), within one grey level on a smooth image, for a ring inside the image and one that

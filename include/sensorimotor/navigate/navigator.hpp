@@ -31,6 +31,20 @@ struct NavigatorParams {
   double steer_gain = 1.0;       ///< 1/s, in [0, 100]
   double hold_max_angle = 0.6;   ///< rad, >= 0: a larger compass angle is not held (the wrong node, or aliasing)
   double straight_omega = 0.05;  ///< rad/s, >= 0
+  /// Lateral correction (an addition to 003, for a held word, so with the compass): the heading
+  /// aimed at is turned by α* = sgn(v) · clamp(atan(lateral_gain · ℓ), ±max_lateral_angle), so
+  /// that the base turns by −steer_gain · heading_sign · (α − α*). ℓ = −d_x sin β_f + d_y cos β_f
+  /// is the live place's offset across the node's heading over the scene's depth, (d_x, d_y)
+  /// PanoramicCompass::displacement() of the live strip against the nearer end of the link
+  /// (turned back by α), β_f = forward_bearing; applied only while that end's SSD is at most
+  /// lateral_ssd (farther, the first-order warp no longer holds). A robot to one side of the
+  /// line the demonstrator drove is steered back onto it, forward or backward. 0: heading only.
+  double lateral_gain = 0.0;        ///< per unit of ℓ, in [0, 1000]
+  double max_lateral_angle = 0.35;  ///< rad, in [0, π/2]
+  double lateral_ssd = 0.003;       ///< in (0, 1]
+  /// The image angle β_f (rad, atan2(y − c_y, x − c_x) as displayed) at which the robot's
+  /// forward axis appears: π/2 when forward is straight down the image (example 07's camera).
+  double forward_bearing = 1.5707963267948966;
   double search_omega = 0.2;     ///< rad/s the base turns in place while lost, finite
   /// A word with |v_x| + |v_y| < still_speed (m/s) and |ω| < still_omega (rad/s) does not
   /// move the robot ("stopped"): its link is passed at once, as its ends are one place.
@@ -67,7 +81,9 @@ struct NavigationResult {
 /// SSD), the route to the goal planned (fewest links), and each link's word w executed as the
 /// base velocity (v, ω) = word_velocities[w] until the RouteFollower sees the SSD to the
 /// link's end pass its valley; a lost robot turns in place at search_omega until it localises
-/// again, and plans anew from there. The base is stopped on return.
+/// again, and plans anew from there. The base is stopped on return. With a compass (not in 003,
+/// which runs words open-loop) a straight word holds the heading of the nearer end of its link
+/// and, with lateral_gain, steers back onto the demonstrated line (NavigatorParams).
 ///
 /// Keeps a reference to the map, which must outlive the navigator.
 class Navigator {

@@ -24,6 +24,16 @@ struct CompassReading {
   double unshifted_ssd = 0.0;  ///< the same at α = 0
 };
 
+/// The result of PanoramicCompass::displacement(): where the live image was taken relative to
+/// the reference's place, in the reference image's own axes (x right, y down as displayed),
+/// over the distance of the scene (dimensionless: metres of offset per metre of depth).
+struct DisplacementReading {
+  double x = 0.0;         ///< p_x / D
+  double y = 0.0;         ///< p_y / D
+  double rotation = 0.0;  ///< the rotation the fit leaves beyond the angle it was given, rad
+  int sectors = 0;        ///< sector shifts the fit used (over every band)
+};
+
 /// The rotation α (rad) of one omnidirectional image relative to another about the centre c of
 /// the mirror ring (not in 003, whose robot runs a link's word open-loop; an addition so that the
 /// navigation loop can hold a link's heading, as visual teach-and-repeat systems do).
@@ -38,6 +48,20 @@ struct CompassReading {
 /// α = 2π α̂ / bins. For a camera looking up at a mirror (or down, through one) a robot that
 /// turns counter-clockwise seen from above turns the image one way; which way is the camera's
 /// handedness, so the caller maps α to a heading with its own sign.
+///
+/// displacement() is a warping method of visual homing (after Franz et al., "Where did I take
+/// that snapshot?", 1998; not in 003): a translation p of the viewpoint moves a scene point of
+/// bearing φ (in the reference strip) and horizontal distance D to the bearing φ + δ(φ),
+///   δ(φ) = (p_x sin φ − p_y cos φ) / D  (first order in |p| / D),
+/// the same for every ring, as a ring is an elevation and the bearing is the ray's azimuth in
+/// a central camera with a vertical axis. In each band of rings and each of `sectors` equal
+/// sectors of the strip the shift δ_k that aligns the live sector with the reference is found as
+/// rotation()'s (mean-removed SSD, searched over ±max_sector_shift about the given angle,
+/// parabola refined), and δ(φ) = a + b sin φ + c cos φ is fitted to the sectors by least
+/// squares weighted by each cost's curvature, at φ_k the sector's reference bearing; a band's
+/// offset is (p_x, p_y) / D = (b, −c), and the reading the mean over the bands that have one.
+/// D is taken equal in every direction (the warping method's assumption): the reading's
+/// direction is the offset's, biased toward the nearer surfaces, and its size a fraction of it.
 class PanoramicCompass {
  public:
   struct Params {
@@ -48,6 +72,9 @@ class PanoramicCompass {
     int rings = 16;                  ///< radii, in [1, 256]
     int bins = 360;                  ///< angles, in [8, 4096]
     double max_angle = 0.6;          ///< rad, searched each way, in (0, π]
+    int sectors = 24;                ///< displacement(): sectors of the strip, in [6, 1024] (at most bins / 4 are used)
+    int bands = 4;                   ///< displacement(): bands of rings, in [1, 256] (at most `rings` are used)
+    double max_sector_shift = 0.2;   ///< displacement(): rad searched each way in a sector, in (0, π / 4]
     void validate() const {
       constexpr const char* fn = "PanoramicCompass::Params::validate";
       if (image_size.width < 1 || image_size.height < 1 || image_size.width > 4096 || image_size.height > 4096) {
@@ -62,6 +89,12 @@ class PanoramicCompass {
       check::in_range(bins, 8, 4096, fn, "bins");
       check::finite(max_angle, fn, "max_angle");
       if (!(max_angle > 0.0 && max_angle <= kPi)) check::fail(fn, "max_angle", "must be in (0, pi]", check::to_text(max_angle));
+      check::in_range(sectors, 6, 1024, fn, "sectors");
+      check::in_range(bands, 1, 256, fn, "bands");
+      check::finite(max_sector_shift, fn, "max_sector_shift");
+      if (!(max_sector_shift > 0.0 && max_sector_shift <= 0.25 * kPi)) {
+        check::fail(fn, "max_sector_shift", "must be in (0, pi/4]", check::to_text(max_sector_shift));
+      }
     }
   };
 
@@ -76,6 +109,7 @@ class PanoramicCompass {
       }
     }
     max_shift_ = std::max(1, std::min(p_.bins / 2, static_cast<int>(std::floor(p_.max_angle * p_.bins / (2.0 * kPi)))));
+    sector_shift_ = std::max(1, static_cast<int>(std::floor(p_.max_sector_shift * p_.bins / (2.0 * kPi))));
   }
 
   [[nodiscard]] const Params& params() const { return p_; }
@@ -130,6 +164,72 @@ class PanoramicCompass {
     return out;
   }
 
+  /// The live place's offset from the reference's (see the class comment) with the live strip
+  /// turned back by `angle` (rad, e.g. rotation()'s); nothing when no band has sector shifts
+  /// at six bearings or more to fit (textureless strips, shifts beyond max_sector_shift, or
+  /// bins / 4 below 6).
+  /// Allocates nothing after the first call.
+  /// \throws InvalidArgument as rotation() on the strips, or on an angle that is not finite.
+  [[nodiscard]] std::optional<DisplacementReading> displacement(const cv::Mat& live, const cv::Mat& reference, double angle) {
+    constexpr const char* fn = "PanoramicCompass::displacement";
+    const cv::Size strip(p_.bins, p_.rings);
+    check::image_type_size(live, CV_32FC1, strip, fn, "live");
+    check::image_type_size(reference, CV_32FC1, strip, fn, "reference");
+    check::finite(angle, fn, "angle");
+    check_grey(live, fn, "live");
+    check_grey(reference, fn, "reference");
+    const double bin = 2.0 * kPi / p_.bins;
+    const double centre_shift = std::round(std::remainder(angle, 2.0 * kPi) / bin);
+    const int s0 = static_cast<int>(centre_shift);
+    const int n = 2 * sector_shift_ + 1;
+    cost_.assign(static_cast<std::size_t>(n), 0.0);
+    DisplacementReading out;
+    int bands_fitted = 0;
+    const int bands = std::min(p_.bands, p_.rings), sectors = std::min(p_.sectors, p_.bins / 4);
+    for (int b = 0; b < bands; ++b) {
+      const int r0 = b * p_.rings / bands, r1 = (b + 1) * p_.rings / bands;
+      // Normal equations of δ = a + b sin φ + c cos φ, weighted.
+      double m[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, v[3] = {0, 0, 0};
+      int used = 0;
+      for (int k = 0; k < sectors; ++k) {
+        const int j0 = k * p_.bins / sectors, j1 = (k + 1) * p_.bins / sectors;
+        for (int t = 0; t < n; ++t) cost_[static_cast<std::size_t>(t)] = sector_cost(live, reference, r0, r1, j0, j1, s0 + t - sector_shift_);
+        int best = 0;
+        for (int t = 1; t < n; ++t) {
+          if (cost_[static_cast<std::size_t>(t)] < cost_[static_cast<std::size_t>(best)]) best = t;
+        }
+        if (best == 0 || best == n - 1) continue;
+        const double c0 = cost_[static_cast<std::size_t>(best - 1)], c1 = cost_[static_cast<std::size_t>(best)],
+                     c2 = cost_[static_cast<std::size_t>(best + 1)];
+        const double curvature = c0 - 2.0 * c1 + c2;
+        if (!(curvature > 1e-12)) continue;
+        const double offset = std::clamp(0.5 * (c0 - c2) / curvature, -0.5, 0.5);
+        const double delta = (best - sector_shift_ + s0 + offset) * bin - angle;  // beyond `angle`
+        // The sector's centre in the live strip, turned back by its shift: the reference bearing.
+        const double phi = 0.5 * (j0 + j1) * bin - angle - delta;
+        const double basis[3] = {1.0, std::sin(phi), std::cos(phi)};
+        for (int i = 0; i < 3; ++i) {
+          v[i] += curvature * basis[i] * delta;
+          for (int j = 0; j < 3; ++j) m[i][j] += curvature * basis[i] * basis[j];
+        }
+        ++used;
+      }
+      if (used < 6) continue;
+      double sol[3];
+      if (!solve3(m, v, sol)) continue;
+      out.rotation += sol[0];
+      out.x += sol[1];
+      out.y -= sol[2];
+      out.sectors += used;
+      ++bands_fitted;
+    }
+    if (bands_fitted == 0) return std::nullopt;
+    out.rotation /= bands_fitted;
+    out.x /= bands_fitted;
+    out.y /= bands_fitted;
+    return out;
+  }
+
  private:
   static constexpr double kPi = 3.14159265358979323846;
 
@@ -173,9 +273,45 @@ class PanoramicCompass {
     return std::max(0.0, sum_sq - sum * sum / count) / (count * 255.0 * 255.0);
   }
 
+  // The mean-removed normalised SSD of live(φ_j) against reference(φ_{j−s}) over rings
+  // [r0, r1) and bins [j0, j1) of the live strip.
+  [[nodiscard]] double sector_cost(const cv::Mat& live, const cv::Mat& reference, int r0, int r1, int j0, int j1, int s) const {
+    const int bins = p_.bins;
+    double sum = 0.0, sum_sq = 0.0;
+    for (int i = r0; i < r1; ++i) {
+      const float* l = live.ptr<float>(i);
+      const float* r = reference.ptr<float>(i);
+      int src = (((j0 - s) % bins) + bins) % bins;
+      for (int j = j0; j < j1; ++j) {
+        const double d = static_cast<double>(l[j]) - r[src];
+        sum += d;
+        sum_sq += d * d;
+        if (++src == bins) src = 0;
+      }
+    }
+    const double count = static_cast<double>(r1 - r0) * (j1 - j0);
+    return std::max(0.0, sum_sq - sum * sum / count) / (count * 255.0 * 255.0);
+  }
+
+  // Solves the symmetric 3 × 3 system m x = v by Cramer's rule; false when it is near singular
+  // (the sectors do not span enough bearings).
+  static bool solve3(const double m[3][3], const double v[3], double x[3]) {
+    const auto det3 = [](double a00, double a01, double a02, double a10, double a11, double a12, double a20, double a21, double a22) {
+      return a00 * (a11 * a22 - a12 * a21) - a01 * (a10 * a22 - a12 * a20) + a02 * (a10 * a21 - a11 * a20);
+    };
+    const double d = det3(m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2]);
+    const double scale = m[0][0] * m[1][1] * m[2][2];
+    if (!(scale > 0.0) || !(d > 1e-6 * scale)) return false;
+    x[0] = det3(v[0], m[0][1], m[0][2], v[1], m[1][1], m[1][2], v[2], m[2][1], m[2][2]) / d;
+    x[1] = det3(m[0][0], v[0], m[0][2], m[1][0], v[1], m[1][2], m[2][0], v[2], m[2][2]) / d;
+    x[2] = det3(m[0][0], m[0][1], v[0], m[1][0], m[1][1], v[1], m[2][0], m[2][1], v[2]) / d;
+    return std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
+  }
+
   Params p_;
   std::vector<BilinearTaps> taps_;  // of each strip sample, ring by ring
   int max_shift_ = 1;
+  int sector_shift_ = 1;
   std::vector<double> cost_;  // scratch of rotation()
 };
 

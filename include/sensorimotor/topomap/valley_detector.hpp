@@ -19,6 +19,9 @@ namespace sensorimotor::topomap {
 ///   d_i > m + rise for the last `persistence` samples, all after t_m   (a persistent increase).
 /// The robot has then passed the place; it was closest at t_m. depth and rise are in the SSD's
 /// units (e.g. ssd(), 0 to 1); they must exceed the SSD noise for the rule not to fire early.
+/// A minimum shallower than depth (a place close to where the robot set out, or passed to the
+/// side) is also passed once the last `persistence` samples exceed m + shallow_rise (with
+/// m <= max_minimum): the increase then says the robot is past it.
 class ValleyDetector {
  public:
   struct Params {
@@ -29,8 +32,12 @@ class ValleyDetector {
     /// saturates and wanders by more than `rise`; this keeps those wanderings from passing
     /// for a valley.
     double max_minimum = std::numeric_limits<double>::infinity();
+    /// The increase above a minimum shallower than depth that passes it, >= rise (infinity: a
+    /// valley must be depth deep).
+    double shallow_rise = std::numeric_limits<double>::infinity();
     void validate() const {
       constexpr const char* fn = "ValleyDetector::Params::validate";
+      if (!(shallow_rise >= rise)) check::fail(fn, "shallow_rise", "must be >= rise (or infinity)", check::to_text(shallow_rise));
       check::non_negative(depth, fn, "depth");
       check::non_negative(rise, fn, "rise");
       if (!(max_minimum >= 0.0)) check::fail(fn, "max_minimum", "must be >= 0 (or infinity)", check::to_text(max_minimum));
@@ -53,13 +60,19 @@ class ValleyDetector {
       t_min_ = t_;
       max_before_min_ = std::max(max_, value);
       above_ = 0;
+      above_shallow_ = 0;
     } else if (value > min_ + p_.rise) {
       ++above_;
+      above_shallow_ = value > min_ + p_.shallow_rise ? above_shallow_ + 1 : 0;
     } else {
       above_ = 0;
+      above_shallow_ = 0;
     }
     max_ = std::max(max_, value);
-    if (!passed_ && max_before_min_ - min_ >= p_.depth && min_ <= p_.max_minimum && above_ >= p_.persistence) passed_ = true;
+    if (!passed_ && min_ <= p_.max_minimum &&
+        ((max_before_min_ - min_ >= p_.depth && above_ >= p_.persistence) || above_shallow_ >= p_.persistence)) {
+      passed_ = true;
+    }
     return passed_;
   }
 
@@ -85,7 +98,7 @@ class ValleyDetector {
   double min_ = std::numeric_limits<double>::infinity();
   double max_ = -std::numeric_limits<double>::infinity();
   double max_before_min_ = -std::numeric_limits<double>::infinity();
-  int above_ = 0;
+  int above_ = 0, above_shallow_ = 0;
   bool passed_ = false;
 };
 
