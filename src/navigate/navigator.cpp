@@ -46,6 +46,10 @@ void NavigatorParams::validate() const {
   if (!(lateral_ssd > 0.0 && lateral_ssd <= 1.0)) check::fail(fn, "lateral_ssd", "must be in (0, 1]", check::to_text(lateral_ssd));
   check::finite(forward_bearing, fn, "forward_bearing");
   check::finite(search_omega, fn, "search_omega");
+  check::finite(turn_ssd_scale, fn, "turn_ssd_scale");
+  check::positive(turn_ssd_scale, fn, "turn_ssd_scale");
+  check::finite(align_angle, fn, "align_angle");
+  if (!(align_angle > 0.0 && align_angle <= 3.14159265358979323846)) check::fail(fn, "align_angle", "must be in (0, pi]", check::to_text(align_angle));
   check::finite(still_speed, fn, "still_speed");
   check::non_negative(still_speed, fn, "still_speed");
   check::finite(still_omega, fn, "still_omega");
@@ -134,13 +138,19 @@ bool Navigator::relocalize(const cv::Mat& image, int goal) {
 }
 
 const topomap::RouteFollower::Step& Navigator::follow(const cv::Mat& image) {
-  live_unwrapped_ = false;  // a new frame
   const topomap::RouteFollower::Step& now = follower_.step();
   if (!compass_ || !follower_.running()) return follower_.update(image);
   const robot::PlanarVelocity& v = velocities_[static_cast<std::size_t>(*now.word)];
-  // A turn in place reaches its node by heading: the plain SSD, whose valley is one of heading.
-  if (std::abs(v.vx) + std::abs(v.vy) < p_.still_speed) return follower_.update(image);
   const int node = now.node, next = now.next;
+  if (std::abs(v.vx) + std::abs(v.vy) < p_.still_speed) {
+    // A turn in place reaches its node by heading: the valley of turn_ssd_scale (1 − cos α), α
+    // the compass angle to the node, and the place's SSD to the start (so the robot is not
+    // lost mid-turn, where the plain SSD to both ends saturates and wanders).
+    const std::optional<topomap::CompassReading> r = compass_reading(image, next);
+    if (!r) return follower_.update(image);
+    const double heading = p_.turn_ssd_scale * (1.0 - std::cos(r->angle));
+    return follower_.update(image, aligned_ssd(image, node), heading);
+  }
   return follower_.update(image, aligned_ssd(image, node), aligned_ssd(image, next));
 }
 
@@ -166,6 +176,19 @@ robot::PlanarVelocity Navigator::command(const topomap::RouteFollower::Step& ste
   return v;
 }
 
+bool Navigator::align(const cv::Mat& image, robot::MobileBase& base) {
+  if (align_ < 0) return false;
+  const std::optional<topomap::CompassReading> r = compass_reading(image, align_);
+  const double rate = r ? p_.steer_gain * std::abs(r->angle) : 0.0;
+  if (!r || std::abs(r->angle) <= p_.align_angle || !(rate > 0.0) || ++align_frames_ > p_.max_lost_frames) {
+    align_ = -1;
+    return false;
+  }
+  const double cap = std::abs(p_.search_omega) > 0.0 ? std::abs(p_.search_omega) : rate;
+  base.command_velocity({0.0, 0.0, -p_.heading_sign * (r->angle > 0.0 ? 1.0 : -1.0) * std::min(rate, cap)});
+  return true;
+}
+
 NavigationResult Navigator::navigate(robot::Camera& camera, robot::MobileBase& base, int goal) {
   NavigationResult result;
   navigate(camera, base, goal, result);
@@ -179,6 +202,7 @@ void Navigator::navigate(robot::Camera& camera, robot::MobileBase& base, int goa
   out.frames = 0;
   out.relocalizations = 0;
   out.reached.clear();
+  align_ = -1;
   try {
     run(camera, base, goal, out);
   } catch (...) {
@@ -198,6 +222,7 @@ void Navigator::run(robot::Camera& camera, robot::MobileBase& base, int goal, Na
     }
     ++result.frames;
     const cv::Mat& image = imager_.convert(frame_.image);
+    live_unwrapped_ = false;  // a new frame
     if (!started) {
       // The map is not empty (goal is one of its nodes), so localize() has an answer.
       const std::optional<topomap::Localization> here = topomap::localize(*map_, image, p_.follower.remove_mean);
@@ -215,6 +240,7 @@ void Navigator::run(robot::Camera& camera, robot::MobileBase& base, int goal, Na
         return;
       }
     }
+    if (align(image, base)) continue;
     const int last_node = result.reached.back();
     const topomap::RouteFollower::Step& step = follow(image);
     result.relocalizations += step.relocalizations - follower_relocalizations;
@@ -241,7 +267,10 @@ void Navigator::run(robot::Camera& camera, robot::MobileBase& base, int goal, Na
           }
           lost_frames = 0;
           follower_relocalizations = again.relocalizations;  // start() counted the follower's anew
-          base.command_velocity(command(again, image));
+          // The place was found at any heading: turn to the node's before its word runs.
+          align_ = again.node;
+          align_frames_ = 0;
+          if (!align(image, base)) base.command_velocity(command(again, image));
           break;
         }
         if (++lost_frames >= p_.max_lost_frames) {

@@ -156,6 +156,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     f.valley.rise = in.finite(0.0, 0.005);
     f.valley.persistence = wild ? in.count_int(1, 3) : in.integer(1, 3);
     f.valley.max_minimum = in.boolean() ? in.finite(0.0, 0.05) : INFINITY;
+    f.valley.shallow_rise = wild ? in.number(0.0, 0.01) : (in.boolean() ? f.valley.rise + in.finite(0.0, 0.005) : INFINITY);
     f.remove_mean = in.boolean();
     f.lost_ssd = wild ? in.number(0.0, 0.1) : in.finite(1e-4, 0.1);
     f.relocalize_ssd = in.finite(1e-4, 0.05);
@@ -177,6 +178,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   p.heading_sign = wild && in.chance(60) ? in.number(-1.0, 1.0) : (in.boolean() ? 1.0 : -1.0);
   p.steer_gain = wild ? in.number(0.0, 100.0) : in.finite(0.0, 100.0);
   p.straight_omega = wild ? in.number(0.0, 0.2) : in.finite(0.0, 0.2);
+  p.lateral_gain = wild ? in.number(0.0, 1000.0) : (in.boolean() ? in.finite(0.0, 20.0) : 0.0);
+  p.max_lateral_angle = wild ? in.number(0.0, 2.0) : in.finite(0.0, 1.5);
+  p.lateral_ssd = wild ? in.number(0.0, 1.0) : in.finite(1e-4, 1.0);
+  p.forward_bearing = wild ? in.number(-10.0, 10.0) : in.finite(-4.0, 4.0);
   p.search_omega = wild ? in.number(-1.0, 1.0) : in.finite(-1.0, 1.0);
   p.still_speed = wild ? in.number(0.0, 0.05) : in.finite(0.0, 0.05);
   p.still_omega = wild ? in.number(0.0, 0.05) : in.finite(0.0, 0.05);

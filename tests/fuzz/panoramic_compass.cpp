@@ -2,7 +2,8 @@
 // invalid), unwrap() on fuzzed images (sometimes of another type or size, sometimes views), and
 // rotation() on strips from unwrap() of an image and of a rotated, shifted, re-lit or unrelated
 // one, on a strip circularly shifted by a known number of bins, on a strip and itself, and on
-// fuzzed strips (of other sizes or types, or with values outside the grey levels).
+// fuzzed strips (of other sizes or types, or with values outside the grey levels); displacement()
+// on the same pairs with their compass angle, a fuzzed or a non-finite one.
 //
 // Contract: InvalidArgument naming the function called (PanoramicCompass::Params::validate,
 // PanoramicCompass::unwrap, PanoramicCompass::rotation), thrown exactly on invalid Params, an
@@ -11,7 +12,10 @@
 // same into a reused strip; a reading's angle is finite with |angle| <= max_angle + 2π / bins,
 // ssd and unshifted_ssd in [0, 1], ssd <= unshifted_ssd; rotation(s, s) is angle 0 (within 1e-9 rad: the strips are floats) with ssd 0
 // unless s repeats under a shift of at most max_shift bins (then the lowest such shift's cost, 0,
-// comes first); a strip shifted by k bins (|k| < max_shift, not periodic) reads k bins.
+// comes first); a strip shifted by k bins (|k| < max_shift, not periodic) reads k bins;
+// displacement() throws exactly on the strips rotation() refuses or a non-finite angle (naming
+// PanoramicCompass::displacement), and a reading is finite with 6 to bands × sectors sector
+// shifts, displacement(s, s, 0) included.
 
 #include "fuzz_support.hpp"
 
@@ -22,6 +26,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -68,6 +73,14 @@ void check_reading(const std::optional<topo::CompassReading>& r, const topo::Pan
   fz::require(r->ssd >= 0.0 && r->ssd <= 1.0, "ssd in [0, 1]", fz::text(r->ssd));
   fz::require(r->unshifted_ssd >= 0.0 && r->unshifted_ssd <= 1.0, "unshifted_ssd in [0, 1]", fz::text(r->unshifted_ssd));
   fz::require(r->ssd <= r->unshifted_ssd + 1e-12, "ssd <= unshifted_ssd");
+}
+
+void check_displacement(const std::optional<topo::DisplacementReading>& d, const topo::PanoramicCompass::Params& p) {
+  if (!d) return;
+  fz::require(std::isfinite(d->x) && std::isfinite(d->y) && std::isfinite(d->rotation), "a displacement is finite",
+              fz::text(d->x) + ", " + fz::text(d->y) + ", " + fz::text(d->rotation));
+  const int most = std::min(p.bands, p.rings) * std::min(p.sectors, p.bins / 4);
+  fz::require(d->sectors >= 6 && d->sectors <= most, "a displacement fits 6 to bands x sectors sector shifts", std::to_string(d->sectors));
 }
 
 }  // namespace
@@ -117,6 +130,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   {
     const std::optional<topo::CompassReading> r = compass->rotation(reference, reference);
     check_reading(r, p);
+    check_displacement(compass->displacement(reference, reference, 0.0), p);
     const int k = period(reference, max_shift);
     // The strips are bilinear floats, so the costs at ±1 bin sum the same squares in other
     // orders and the parabola's offset can be a rounding away from 0: angles within 1e-9 rad.
@@ -148,6 +162,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   // A second image: rotated, shifted, re-lit or unrelated.
+  cv::Mat second_live;
   {
     cv::Mat second;
     const int mode = in.integer(0, 3);
@@ -164,8 +179,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const cv::Mat live = compass->unwrap(second);
     check_strip(live, p);
-    check_reading(compass->rotation(live, reference), p);
+    const std::optional<topo::CompassReading> r = compass->rotation(live, reference);
+    check_reading(r, p);
     check_reading(compass->rotation(reference, live), p);
+    check_displacement(compass->displacement(live, reference, r ? r->angle : 1e6), p);
+    second_live = live;
   }
 
   // Fuzzed strips: other sizes and types, values outside the grey levels.
@@ -202,6 +220,35 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                                   {"PanoramicCompass::rotation"});
     fz::require(ok_r == good_strip, "rotation() throws exactly on a strip that is not CV_32FC1 rings x bins of grey levels");
     if (ok_r) check_reading(r, p);
+    // Angles without reading the input, so that the inputs of earlier findings decode as before.
+    const double angle = t == 1 ? std::nan("") : (t == 0 ? 0.3 : -2.0);
+    std::optional<topo::DisplacementReading> d;
+    const bool ok_d = fz::attempt([&] { d = first ? compass->displacement(strip, reference, angle) : compass->displacement(reference, strip, angle); },
+                                  {"PanoramicCompass::displacement"});
+    fz::require(ok_d == (good_strip && std::isfinite(angle)),
+                "displacement() throws exactly on a strip rotation() refuses or a non-finite angle");
+    if (ok_d) check_displacement(d, p);
   }
+
+  // displacement() under fuzzed sectors, bands and max_sector_shift (some invalid), with fuzzed
+  // angles (read last, so that the inputs of earlier findings decode as before).
+  topo::PanoramicCompass::Params q = p;
+  if (in.boolean()) {
+    q.sectors = in.integer(6, 32);
+    q.bands = in.integer(1, 10);
+    q.max_sector_shift = in.finite(1e-3, kPi / 4);
+  } else {
+    q.sectors = in.count_int(0, 40);
+    q.bands = in.count_int(0, 12);
+    q.max_sector_shift = in.number(0.0, 1.0);
+  }
+  std::optional<topo::PanoramicCompass> other;
+  if (!fz::attempt([&] { other.emplace(q); }, {"PanoramicCompass::Params::validate"})) return 0;
+  check_displacement(other->displacement(reference, reference, 0.0), q);
+  const double angle = in.chance(16) ? (in.boolean() ? std::nan("") : std::numeric_limits<double>::infinity()) : in.finite(-1e6, 1e6);
+  std::optional<topo::DisplacementReading> d;
+  const bool ok_d = fz::attempt([&] { d = other->displacement(second_live, reference, angle); }, {"PanoramicCompass::displacement"});
+  fz::require(ok_d == std::isfinite(angle), "displacement() throws exactly on a non-finite angle (the strips are unwrap()'s)");
+  if (ok_d) check_displacement(d, q);
   return 0;
 }

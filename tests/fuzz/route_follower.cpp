@@ -104,6 +104,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     p.valley.rise = in.finite(0.0, 0.02);
     p.valley.persistence = in.integer(1, 4);
     p.valley.max_minimum = in.boolean() ? in.finite(0.0, 0.1) : INFINITY;
+    p.valley.shallow_rise = in.boolean() ? p.valley.rise + in.finite(0.0, 0.02) : INFINITY;
     p.remove_mean = in.boolean();
     p.lost_ssd = in.finite(1e-4, 0.2);
     p.relocalize_ssd = in.finite(1e-4, 0.2);
@@ -115,6 +116,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     p.valley.rise = in.number(0.0, 0.02);
     p.valley.persistence = in.count_int(1, 4);
     p.valley.max_minimum = in.number(0.0, 0.1);
+    p.valley.shallow_rise = in.number(0.0, 0.04);
     p.remove_mean = in.boolean();
     p.lost_ssd = in.number(0.0, 1.0);
     p.relocalize_ssd = in.number(0.0, 1.0);

@@ -100,6 +100,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   vp.depth = in.number(0.0, 0.1);
   vp.rise = in.number(0.0, 0.1);
   vp.persistence = in.count_int(1, 6);
+  vp.max_minimum = in.chance(4) ? in.number(0.0, 1.0) : INFINITY;
+  vp.shallow_rise = in.chance(4) ? in.number(0.0, 0.2) : INFINITY;
   std::optional<topo::ValleyDetector> valley;
   if (!fz::attempt([&] { valley.emplace(vp); }, {"ValleyDetector::Params::validate"})) return 0;
   bool was = false;

@@ -548,6 +548,83 @@ TEST(Navigator, CountsTheFollowersAndItsOwnRelocalisations) {
   EXPECT_EQ(r.relocalizations, 2);
 }
 
+namespace {
+
+class Recording final : public sm::robot::MobileBase {
+ public:
+  void command_velocity(const sm::robot::PlanarVelocity& v) override { commands.push_back(v); }
+  std::vector<sm::robot::PlanarVelocity> commands;
+};
+
+}  // namespace
+
+// A place found by the compass says nothing of heading. On the chain of four textures the robot
+// sees node 0, then a blank wall (lost), then node 1's image turned by 25° counter-clockwise as
+// displayed (α = −0.436 rad): the navigator re-localises at node 1 and, instead of running the
+// word, turns in place at −heading_sign · sign(α) · min(steer_gain |α|, |search_omega|) = +0.2
+// rad/s; on the image turned by 5° at +steer_gain |α| = 0.087 rad/s; once within align_angle
+// (the image turned by 1°) it runs node 1's word again.
+TEST(Navigator, AfterACompassRelocalisationTheBaseTurnsToTheNodesHeadingFirst) {
+  topo::TopologicalMap map({166, 166});
+  std::vector<cv::Mat> nodes;
+  for (std::uint64_t n = 0; n < 4; ++n) nodes.push_back(disc(11 + n));
+  for (const cv::Mat& m : nodes) map.add_node(m);
+  for (int n = 0; n < 3; ++n) map.add_link(n, n + 1, 0, std::nullopt);
+  nav::Navigator::Params np;
+  np.image.blur_sigma = 0.0;  // the frames are the map's images
+  np.follower.lost_frames = 3;
+  np.compass = topo::PanoramicCompass::Params{};
+  np.compass->max_angle = kPi;
+  const cv::Mat wall(166, 166, CV_8UC1, cv::Scalar(128));
+  Script camera({nodes[0], wall, wall, wall, rotated(nodes[1], 25.0), rotated(nodes[1], 25.0), rotated(nodes[1], 5.0),
+                 rotated(nodes[1], 1.0)});
+  nav::Navigator navigator(map, {{kSpeed, 0.0, 0.0}}, np);
+  Recording base;
+  const nav::NavigationResult r = navigator.navigate(camera, base, 3);
+  EXPECT_EQ(name(r.status), "stream_ended");
+  EXPECT_EQ(r.relocalizations, 1);
+  ASSERT_EQ(base.commands.size(), 9U);  // one a frame, then the stop
+  for (std::size_t k : {4U, 5U}) {
+    EXPECT_EQ(base.commands[k].vx, 0.0) << k;
+    EXPECT_NEAR(base.commands[k].omega, 0.2, 1e-12) << k;
+  }
+  EXPECT_EQ(base.commands[6].vx, 0.0);
+  EXPECT_NEAR(base.commands[6].omega, 5.0 * kDeg, 0.01);
+  EXPECT_EQ(base.commands[7].vx, kSpeed);
+  EXPECT_EQ(base.commands[8].vx, 0.0);
+  EXPECT_EQ(base.commands[8].omega, 0.0);
+}
+
+// A turn in place is followed on the compass angle α to the link's end, d = 0.3 (1 − cos α):
+// node 1 is node 0's texture turned by 90°, and the frames turn by 6° a frame from node 0's.
+// d is least at the frame turned by 90° (k = 15) and rises by 0.3 (1 − cos 6°) = 0.0016 > rise
+// on the next: the navigator arrives on frame 17 (k = 16), having sent the turn word until then.
+// Mid-turn the plain SSD to both ends is saturated (above lost_ssd): it is not used.
+TEST(Navigator, ATurnInPlaceIsFollowedOnTheCompassAngle) {
+  topo::TopologicalMap map({166, 166});
+  const cv::Mat place = disc(21);
+  map.add_node(place);
+  map.add_node(rotated(place, 90.0));
+  map.add_link(0, 1, 0, std::nullopt);
+  nav::Navigator::Params np;
+  np.image.blur_sigma = 0.0;
+  np.compass = topo::PanoramicCompass::Params{};
+  np.compass->max_angle = kPi;
+  ASSERT_GT(topo::ssd(place, rotated(place, 45.0), true), np.follower.lost_ssd);
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k < 30; ++k) frames.push_back(rotated(place, 6.0 * k));
+  Script camera(frames);
+  nav::Navigator navigator(map, {{0.0, 0.0, 0.4}}, np);
+  Recording base;
+  const nav::NavigationResult r = navigator.navigate(camera, base, 1);
+  EXPECT_EQ(name(r.status), "arrived");
+  EXPECT_EQ(r.frames, 17);
+  EXPECT_EQ(r.relocalizations, 0);
+  EXPECT_EQ(r.reached, (std::vector<int>{0, 1}));
+  ASSERT_EQ(base.commands.size(), 17U);
+  for (std::size_t k = 0; k + 1 < base.commands.size(); ++k) EXPECT_EQ(base.commands[k].omega, 0.4) << k;
+}
+
 TEST(Navigator, BadInputThrowsNamingTheFunctionAndArgument) {
   topo::TopologicalMap map({166, 166});
   map.add_node(cv::Mat(166, 166, CV_8UC1, cv::Scalar(60)));
@@ -580,6 +657,12 @@ TEST(Navigator, BadInputThrowsNamingTheFunctionAndArgument) {
   p = np;
   p.search_omega = std::nan("");
   SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "search_omega");
+  p = np;
+  p.turn_ssd_scale = 0.0;
+  SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "turn_ssd_scale");
+  p = np;
+  p.align_angle = 0.0;
+  SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "align_angle");
   p = np;
   p.lateral_gain = -1.0;
   SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "lateral_gain");
@@ -632,7 +715,9 @@ class CountedRobot final : public sm::robot::Camera, public sm::robot::MobileBas
 
 TEST(NavigatorAllocation, StepsAllocateNothingOnceRunning) {
   const World& w = world();
-  nav::Navigator navigator(w.map(), nav::Navigator::word_velocities(*w.vocabulary, kSpeed), params());
+  nav::Navigator::Params np = params();
+  np.lateral_gain = 3.0;  // the lateral correction's displacement() runs on the straight links
+  nav::Navigator navigator(w.map(), nav::Navigator::word_velocities(*w.vocabulary, kSpeed), np);
   tb::OmniRobot robot(arena(), near_node(0), noisy(7));
   CountedRobot counted(robot);
   nav::NavigationResult r;

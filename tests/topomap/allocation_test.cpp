@@ -32,8 +32,9 @@ TEST(TopomapAllocation, SsdLocalizeAndValleyAllocateNothing) {
   EXPECT_GT(total, 0.0);
 }
 
-// The compass's per-frame calls: unwrap() into a strip of its size and rotation().
-TEST(TopomapAllocation, CompassUnwrapAndRotationAllocateNothing) {
+// The compass's per-frame calls: unwrap() into a strip of its size, rotation() and
+// displacement(), the first calls included (the cost scratch is sized at construction).
+TEST(TopomapAllocation, CompassUnwrapRotationAndDisplacementAllocateNothing) {
   topo::PanoramicCompass compass(topo::PanoramicCompass::Params{});
   cv::Mat image(166, 166, CV_8UC1);
   cv::RNG rng(4);
@@ -41,13 +42,16 @@ TEST(TopomapAllocation, CompassUnwrapAndRotationAllocateNothing) {
   const cv::Mat reference = compass.unwrap(image);
   cv::Mat strip;
   compass.unwrap(image, strip);
-  (void)compass.rotation(strip, reference);
   const std::size_t before = sm::test::allocation_count();
   double angles = 0.0;
+  int readings = 0;
   for (int n = 0; n < 5; ++n) {
     compass.unwrap(image, strip);
+    angles += compass.displacement(strip, reference, 0.0).has_value() ? 0.0 : 1.0;
     angles += compass.rotation(strip, reference).value().angle;
+    readings += compass.displacement(strip, reference, 0.0).has_value();
   }
   EXPECT_EQ(sm::test::allocation_count() - before, 0u);
   EXPECT_EQ(angles, 0.0);
+  EXPECT_EQ(readings, 5);
 }

@@ -45,7 +45,17 @@ struct NavigatorParams {
   /// The image angle β_f (rad, atan2(y − c_y, x − c_x) as displayed) at which the robot's
   /// forward axis appears: π/2 when forward is straight down the image (example 07's camera).
   double forward_bearing = 1.5707963267948966;
+  /// A turn in place (with the compass) is followed on d = turn_ssd_scale · (1 − cos α), α the
+  /// compass angle to the link's end, in the follower's SSD units: 0.3 matches the plain SSD of
+  /// MapImageParams' σ = 4 px images near a node's heading (0.0012 at 5°), which saturates and
+  /// wanders beyond 10°. > 0, finite.
+  double turn_ssd_scale = 0.3;
   double search_omega = 0.2;     ///< rad/s the base turns in place while lost, finite
+  /// After a re-localisation by the compass (which finds the place at any heading) the base
+  /// turns in place, at −steer_gain · heading_sign · α capped at |search_omega| (uncapped when 0),
+  /// until the compass angle α to the node is at most align_angle, so that the next word runs
+  /// from the node's heading; at most max_lost_frames frames. rad, in (0, π].
+  double align_angle = 0.05;
   /// A word with |v_x| + |v_y| < still_speed (m/s) and |ω| < still_omega (rad/s) does not
   /// move the robot ("stopped"): its link is passed at once, as its ends are one place.
   double still_speed = 0.01;
@@ -83,7 +93,8 @@ struct NavigationResult {
 /// link's end pass its valley; a lost robot turns in place at search_omega until it localises
 /// again, and plans anew from there. The base is stopped on return. With a compass (not in 003,
 /// which runs words open-loop) a straight word holds the heading of the nearer end of its link
-/// and, with lateral_gain, steers back onto the demonstrated line (NavigatorParams).
+/// and, with lateral_gain, steers back onto the demonstrated line; after a re-localisation by
+/// the compass the base first turns to the node's heading (NavigatorParams).
 ///
 /// Keeps a reference to the map, which must outlive the navigator.
 class Navigator {
@@ -123,6 +134,7 @@ class Navigator {
   std::optional<topomap::CompassReading> compass_reading(const cv::Mat& image, int node);
   double aligned_ssd(const cv::Mat& image, int node);
   bool relocalize(const cv::Mat& image, int goal);
+  bool align(const cv::Mat& image, robot::MobileBase& base);
 
   const topomap::TopologicalMap* map_;
   std::vector<robot::PlanarVelocity> velocities_;
@@ -133,6 +145,8 @@ class Navigator {
   std::vector<DeepMat> node_strips_;  // the compass strip of each node
   DeepMat live_strip_, rotated_;
   bool live_unwrapped_ = false;  // live_strip_ holds this frame's strip
+  int align_ = -1;               // the node whose heading the base turns to (−1: none)
+  int align_frames_ = 0;
   robot::Frame frame_;
 };
 

@@ -110,6 +110,7 @@ class PanoramicCompass {
     }
     max_shift_ = std::max(1, std::min(p_.bins / 2, static_cast<int>(std::floor(p_.max_angle * p_.bins / (2.0 * kPi)))));
     sector_shift_ = std::max(1, static_cast<int>(std::floor(p_.max_sector_shift * p_.bins / (2.0 * kPi))));
+    cost_.reserve(static_cast<std::size_t>(2 * std::max(max_shift_, sector_shift_) + 1));
   }
 
   [[nodiscard]] const Params& params() const { return p_; }
@@ -135,7 +136,7 @@ class PanoramicCompass {
 
   /// α of `live` relative to `reference`, both strips from unwrap(); nothing when the least cost
   /// lies at the end of the search range (the rotation is larger than max_angle). Allocates
-/// nothing after the first call.
+  /// nothing.
   /// \throws InvalidArgument when a strip is not CV_32FC1 rings × bins or holds a value outside
   ///         [0, 255] (NaN included), which no strip from unwrap() does.
   [[nodiscard]] std::optional<CompassReading> rotation(const cv::Mat& live, const cv::Mat& reference) {
@@ -167,8 +168,7 @@ class PanoramicCompass {
   /// The live place's offset from the reference's (see the class comment) with the live strip
   /// turned back by `angle` (rad, e.g. rotation()'s); nothing when no band has sector shifts
   /// at six bearings or more to fit (textureless strips, shifts beyond max_sector_shift, or
-  /// bins / 4 below 6).
-  /// Allocates nothing after the first call.
+  /// bins / 4 below 6). Allocates nothing.
   /// \throws InvalidArgument as rotation() on the strips, or on an angle that is not finite.
   [[nodiscard]] std::optional<DisplacementReading> displacement(const cv::Mat& live, const cv::Mat& reference, double angle) {
     constexpr const char* fn = "PanoramicCompass::displacement";
