@@ -78,11 +78,11 @@ if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_05_humanoid_approach)
 endif()
 
 # What 07 reproduces of 003 §3-4 (Table 2's vocabulary and duals, the map, every route ending
-# with a status) as a test, from its result lines on seeds 1-3 with 5 routes each (~40 s in
-# release; far longer under ASan: out of the asan preset by its label).
+# with a status, navigation_success >= 0.98) as a test, from its result lines on seeds 1-3 with
+# 50 routes each (~3 min in release; far longer under ASan: out of the asan preset by its label).
 if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_07_topological_navigation)
-  add_test(NAME example.07_topological_navigation_table2
+  add_test(NAME example.07_topological_navigation_acceptance
            COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:example_07_topological_navigation>
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/navigation -P "${CMAKE_CURRENT_SOURCE_DIR}/07_topological_navigation/check.cmake")
-  set_tests_properties(example.07_topological_navigation_table2 PROPERTIES LABELS "example;acceptance" TIMEOUT 600)
+  set_tests_properties(example.07_topological_navigation_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 1200)
 endif()

@@ -1,13 +1,13 @@
-# Runs 07_topological_navigation on its default seeds with 5 routes each and checks what the
-# example reproduces of 003 §3-4: on every seed the vocabulary learned from the demonstration's
-# egomotion is Table 2's nine words (front, back, left turn, right turn, front left, front
-# right, back left, back right, stopped) with the duals front<->back, left turn<->right turn,
-# front left<->back right, front right<->back left; the map has 16 to 40 nodes and every
-# learned link its dual backwards (links = 2 (nodes - 1) on the demonstration's chain); every
-# route ends with a status. Not checked: the issue's navigation_success >= 0.98, which the
-# example does not reach (docs/navigate.md gives the measured rates).
+# Runs 07_topological_navigation on its default seeds (1-3) with 50 routes each and checks what
+# the example reproduces of 003 §3-4 and the issue's acceptance: on every seed the vocabulary
+# learned from the demonstration's egomotion is Table 2's nine words (front, back, left turn,
+# right turn, front left, front right, back left, back right, stopped) with the duals
+# front<->back, left turn<->right turn, front left<->back right, front right<->back left; the map
+# has 16 to 40 nodes and every learned link its dual backwards (links = 2 (nodes - 1) on the
+# demonstration's chain); every route ends with a status; and navigation_success >= 0.98 over
+# the 150 routes, with the lighting changed between mapping and navigation (the overall line).
 include("${CMAKE_CURRENT_LIST_DIR}/../acceptance.cmake")
-acceptance_run(07_topological_navigation --routes 5)
+acceptance_run(07_topological_navigation --routes 50)
 set(duals "front=back" "back=front" "left turn=right turn" "right turn=left turn" "front left=back right"
           "back right=front left" "front right=back left" "back left=front right" "stopped=stopped")
 string(REGEX MATCHALL "result seed=[0-9]+ [^\n]*" seeds "${output}")
@@ -45,4 +45,16 @@ foreach(line IN LISTS seeds)
     list(APPEND failures "seed ${seed}: ${n} of ${trials} routes reported a status")
   endif()
 endforeach()
-acceptance_finish(navigation "${seeds}")
+if(NOT output MATCHES "\nresult words=[^\n]*")
+  message(FATAL_ERROR "no overall result line:\n${output}")
+endif()
+string(REGEX MATCH "\nresult words=[^\n]*" overall "${output}")
+acceptance_number("${overall}" trials all_trials)
+acceptance_number("${overall}" navigation_success success)
+if(all_trials LESS 50)
+  list(APPEND failures "${all_trials} routes, at least 50 expected")
+endif()
+if(success LESS 0.98)
+  list(APPEND failures "navigation_success ${success} < 0.98")
+endif()
+acceptance_finish(navigation "${seeds}${overall}")

@@ -42,8 +42,8 @@ void NavigatorParams::validate() const {
   check::in_range(lateral_gain, 0.0, 1000.0, fn, "lateral_gain");
   check::finite(max_lateral_angle, fn, "max_lateral_angle");
   check::in_range(max_lateral_angle, 0.0, 1.5707963267948966, fn, "max_lateral_angle");
-  check::finite(lateral_ssd, fn, "lateral_ssd");
-  if (!(lateral_ssd > 0.0 && lateral_ssd <= 1.0)) check::fail(fn, "lateral_ssd", "must be in (0, 1]", check::to_text(lateral_ssd));
+  check::finite(hold_ssd, fn, "hold_ssd");
+  if (!(hold_ssd > 0.0 && hold_ssd <= 1.0)) check::fail(fn, "hold_ssd", "must be in (0, 1]", check::to_text(hold_ssd));
   check::finite(forward_bearing, fn, "forward_bearing");
   check::finite(search_omega, fn, "search_omega");
   check::finite(turn_ssd_scale, fn, "turn_ssd_scale");
@@ -161,9 +161,11 @@ robot::PlanarVelocity Navigator::command(const topomap::RouteFollower::Step& ste
   const int reference = to_node ? step.node : step.next;
   const std::optional<topomap::CompassReading> r = compass_reading(image, reference);
   if (!r || std::abs(r->angle) > p_.hold_max_angle) return v;
-  double target = 0.0;
+  // Farther from both ends the compass angle carries the parallax of the offset: open-loop.
   const double reference_ssd = to_node ? step.ssd_node : step.ssd_next;
-  if (p_.lateral_gain > 0.0 && reference_ssd <= p_.lateral_ssd && std::abs(v.vx) >= p_.still_speed) {
+  if (reference_ssd > p_.hold_ssd) return v;
+  double target = 0.0;
+  if (p_.lateral_gain > 0.0 && std::abs(v.vx) >= p_.still_speed) {
     const std::optional<topomap::DisplacementReading> d =
         compass_->displacement(live_strip_, node_strips_[static_cast<std::size_t>(reference)], r->angle);
     if (d) {

@@ -180,8 +180,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   p.straight_omega = wild ? in.number(0.0, 0.2) : in.finite(0.0, 0.2);
   p.lateral_gain = wild ? in.number(0.0, 1000.0) : (in.boolean() ? in.finite(0.0, 20.0) : 0.0);
   p.max_lateral_angle = wild ? in.number(0.0, 2.0) : in.finite(0.0, 1.5);
-  p.lateral_ssd = wild ? in.number(0.0, 1.0) : in.finite(1e-4, 1.0);
+  p.hold_ssd = wild ? in.number(0.0, 1.0) : (in.boolean() ? in.finite(1e-4, 1.0) : 1.0);
   p.forward_bearing = wild ? in.number(-10.0, 10.0) : in.finite(-4.0, 4.0);
+  p.turn_ssd_scale = wild ? in.number(0.0, 10.0) : in.finite(1e-3, 10.0);
+  p.align_angle = wild ? in.number(0.0, 4.0) : in.finite(1e-3, kPi);
   p.search_omega = wild ? in.number(-1.0, 1.0) : in.finite(-1.0, 1.0);
   p.still_speed = wild ? in.number(0.0, 0.05) : in.finite(0.0, 0.05);
   p.still_omega = wild ? in.number(0.0, 0.05) : in.finite(0.0, 0.05);

@@ -625,6 +625,46 @@ TEST(Navigator, ATurnInPlaceIsFollowedOnTheCompassAngle) {
   for (std::size_t k = 0; k + 1 < base.commands.size(); ++k) EXPECT_EQ(base.commands[k].omega, 0.4) << k;
 }
 
+// The heading hold acts only near a node (hold_ssd). The robot sees node 0's texture turned by
+// 10° (α = −0.175 rad): the base turns at −steer_gain · heading_sign · α = +0.175 rad/s. The same
+// views under noise of σ 25 grey levels (SSD to node 0 about 0.01, above hold_ssd 0.003, while
+// the compass still reads the 10°) get the word's own ω = 0: open-loop. The follower is kept on
+// its link (no miss, no loss) so that every frame's command is the link's word.
+TEST(Navigator, TheHeadingHoldActsOnlyWithinHoldSsdOfTheNearerNode) {
+  topo::TopologicalMap map({166, 166});
+  const cv::Mat place = disc(31);
+  map.add_node(place);
+  map.add_node(disc(32));
+  map.add_link(0, 1, 0, std::nullopt);
+  nav::Navigator::Params np;
+  np.image.blur_sigma = 0.0;
+  np.compass = topo::PanoramicCompass::Params{};
+  np.follower.miss_rise = std::numeric_limits<double>::infinity();
+  np.follower.lost_frames = 100;
+  const auto noisy = [](const cv::Mat& image) {
+    cv::Mat noise(image.size(), CV_16SC1), out;
+    cv::RNG rng(5);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, 25.0);
+    cv::Mat wide;
+    image.convertTo(wide, CV_16SC1);
+    cv::add(wide, noise, wide);
+    wide.convertTo(out, CV_8UC1);
+    return out;
+  };
+  const cv::Mat turned = rotated(place, 10.0);
+  ASSERT_GT(topo::ssd(noisy(place), place, true), 0.003);
+  Script camera({place, turned, noisy(turned), noisy(place)});
+  nav::Navigator navigator(map, {{kSpeed, 0.0, 0.0}}, np);
+  Recording base;
+  const nav::NavigationResult r = navigator.navigate(camera, base, 1);
+  EXPECT_EQ(name(r.status), "stream_ended");
+  ASSERT_EQ(base.commands.size(), 5U);
+  EXPECT_NEAR(base.commands[1].omega, 10.0 * kDeg, 0.01);
+  EXPECT_EQ(base.commands[2].omega, 0.0);
+  EXPECT_EQ(base.commands[3].omega, 0.0);
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(base.commands[k].vx, kSpeed) << k;
+}
+
 TEST(Navigator, BadInputThrowsNamingTheFunctionAndArgument) {
   topo::TopologicalMap map({166, 166});
   map.add_node(cv::Mat(166, 166, CV_8UC1, cv::Scalar(60)));
@@ -670,8 +710,8 @@ TEST(Navigator, BadInputThrowsNamingTheFunctionAndArgument) {
   p.max_lateral_angle = 2.0;
   SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "max_lateral_angle");
   p = np;
-  p.lateral_ssd = 0.0;
-  SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "lateral_ssd");
+  p.hold_ssd = 0.0;
+  SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "hold_ssd");
   p = np;
   p.forward_bearing = std::numeric_limits<double>::infinity();
   SM_EXPECT_INVALID(nav::Navigator(map, three, p), "NavigatorParams::validate", "forward_bearing");

@@ -24,24 +24,24 @@ struct NavigatorParams {
   MapImageParams image{};                      ///< as the map was built with
   topomap::RouteFollowerParams follower = default_follower();
   /// Heading hold (an addition to 003, see PanoramicCompass): on a word with |ω| below
-  /// straight_omega the base turns by −steer_gain · heading_sign · α, α the compass angle of
-  /// the live image to the nearer end of the link. Nothing: words run open-loop, as in 003.
+  /// straight_omega the base turns by −steer_gain · heading_sign · (α − α*), α the compass angle
+  /// of the live image to the nearer end of the link, while that end's SSD is at most hold_ssd
+  /// (farther, α carries the parallax of the offset from the node and the held heading ran away:
+  /// the word then runs open-loop, as in 003). Nothing: words run open-loop throughout.
   std::optional<topomap::PanoramicCompass::Params> compass;
   double heading_sign = 1.0;     ///< ±1: the robot's heading change (rad, counter-clockwise) per compass radian
   double steer_gain = 1.0;       ///< 1/s, in [0, 100]
   double hold_max_angle = 0.6;   ///< rad, >= 0: a larger compass angle is not held (the wrong node, or aliasing)
+  double hold_ssd = 0.003;       ///< in (0, 1]: about 0.7 m from a node at MapImageParams' σ = 4 px
   double straight_omega = 0.05;  ///< rad/s, >= 0
-  /// Lateral correction (an addition to 003, for a held word, so with the compass): the heading
-  /// aimed at is turned by α* = sgn(v) · clamp(atan(lateral_gain · ℓ), ±max_lateral_angle), so
-  /// that the base turns by −steer_gain · heading_sign · (α − α*). ℓ = −d_x sin β_f + d_y cos β_f
-  /// is the live place's offset across the node's heading over the scene's depth, (d_x, d_y)
-  /// PanoramicCompass::displacement() of the live strip against the nearer end of the link
-  /// (turned back by α), β_f = forward_bearing; applied only while that end's SSD is at most
-  /// lateral_ssd (farther, the first-order warp no longer holds). A robot to one side of the
-  /// line the demonstrator drove is steered back onto it, forward or backward. 0: heading only.
+  /// Lateral correction (an addition to 003, for a held word): α* = sgn(v) · clamp(atan(
+  /// lateral_gain · ℓ), ±max_lateral_angle), so that a robot to one side of the line the
+  /// demonstrator drove is steered back onto it, forward or backward. ℓ = −d_x sin β_f +
+  /// d_y cos β_f is the live place's offset across the node's heading over the scene's depth,
+  /// (d_x, d_y) PanoramicCompass::displacement() of the live strip against the nearer end of the
+  /// link (turned back by α), β_f = forward_bearing. 0: α* = 0, the heading hold alone.
   double lateral_gain = 0.0;        ///< per unit of ℓ, in [0, 1000]
   double max_lateral_angle = 0.35;  ///< rad, in [0, π/2]
-  double lateral_ssd = 0.003;       ///< in (0, 1]
   /// The image angle β_f (rad, atan2(y − c_y, x − c_x) as displayed) at which the robot's
   /// forward axis appears: π/2 when forward is straight down the image (example 07's camera).
   double forward_bearing = 1.5707963267948966;
