@@ -97,7 +97,6 @@ class Tracked final : public sensorimotor::robot::Camera {
   explicit Tracked(tb::OmniRobot& robot) : robot_(robot) {}
   bool grab_into(sensorimotor::robot::Frame& frame) override {
     const bool ok = robot_.grab_into(frame);
-    if (ok && std::getenv("NAV_TRACE")) std::fprintf(stderr, "pose %.3f %.3f %.1f\n", robot_.pose().x, robot_.pose().y, robot_.pose().theta * 57.29578);
     if (ok) path.push_back(robot_.pose());
     return ok;
   }
@@ -258,7 +257,6 @@ int main(int argc, char** argv) {
       rp.light_gain = 0.92;
       rp.light_offset = 12.0;
       rp.seed = static_cast<std::uint64_t>(seed) * 100000u + static_cast<std::uint64_t>(t);
-      if (std::getenv("NAV_TRIAL") && std::atoi(std::getenv("NAV_TRIAL")) != t) continue;
       tb::OmniRobot robot(arena, pose, rp);
       Tracked camera(robot);
       const nav::NavigationResult r = navigator.navigate(camera, robot, to);
