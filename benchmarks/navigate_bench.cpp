@@ -2,7 +2,9 @@
 // frame (grey, area resize to 166 × 166, Gaussian σ = 4) against the same three OpenCV calls;
 // the compass strip of a 166 × 166 image (16 rings × 360 bins, bilinear) against cv::remap of
 // the same points; the compass-aligned image (a rotation about the mirror's centre) against
-// cv::warpAffine; a memcpy of the input as the floor of each.
+// cv::warpAffine; the compass displacement (the sector shift search and fit of 4 bands × 24
+// sectors of a 16 × 360 strip) against cv::matchTemplate of the same sectors; a memcpy of the
+// input as the floor of each.
 #include "bench_common.hpp"
 
 #include <sensorimotor/core/image.hpp>
@@ -14,6 +16,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 namespace sensorimotor::bench {
 namespace {
@@ -143,6 +146,65 @@ const bool registered = [] {
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(image.total()));
   });
   add("BM_RotateGray_Floor/166x166", [](benchmark::State& state) { memcpy_floor(state, static_cast<std::size_t>(kMap.area())); });
+
+  // The strip of an image and of the same image turned by 3 bins: the displacement is 0.
+  add("BM_CompassDisplacement/16x360", [](benchmark::State& state) {
+    topomap::PanoramicCompass compass(topomap::PanoramicCompass::Params{});
+    const cv::Mat reference = compass.unwrap(smooth(kMap, CV_8UC1, 4));
+    cv::Mat live(reference.size(), CV_32FC1);
+    for (int i = 0; i < live.rows; ++i) {
+      for (int j = 0; j < live.cols; ++j) live.at<float>(i, j) = reference.at<float>(i, (j - 3 + live.cols) % live.cols);
+    }
+    const double angle = 3.0 * 2.0 * kPi / 360.0;
+    const std::optional<topomap::DisplacementReading> d = compass.displacement(live, reference, angle);
+    if (!check(state, d && std::abs(d->x) < 1e-3 && std::abs(d->y) < 1e-3 && std::abs(d->rotation) < 1e-3,
+               "a turned strip read a displacement")) {
+      return;
+    }
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(compass.displacement(live, reference, angle));
+      benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(reference.total()));
+  });
+  // Peer: cv::matchTemplate (TM_SQDIFF, one thread) of each of the 96 live sectors (4 rings ×
+  // 15 bins) over its reference sector widened by the ±11 bins searched (circularly padded once,
+  // outside the loop), and cv::minMaxLoc of each result: the sector shift search without the
+  // mean removal, the parabola and the fit.
+  add("BM_CompassDisplacement_Peer/16x360", [](benchmark::State& state) {
+    const topomap::PanoramicCompass::Params p;
+    topomap::PanoramicCompass compass(p);
+    const cv::Mat reference = compass.unwrap(smooth(kMap, CV_8UC1, 4));
+    const cv::Mat live = reference.clone();
+    const int shift = static_cast<int>(std::floor(p.max_sector_shift * p.bins / (2.0 * kPi)));
+    cv::Mat padded;
+    cv::copyMakeBorder(reference, padded, 0, 0, shift, shift, cv::BORDER_WRAP);
+    const int band = p.rings / p.bands, width = p.bins / p.sectors;
+    cv::Mat result(1, 2 * shift + 1, CV_32FC1);
+    int zero_shifts = 0;
+    const auto search = [&] {
+      int found = 0;
+      for (int b = 0; b < p.bands; ++b) {
+        for (int k = 0; k < p.sectors; ++k) {
+          const cv::Mat templ = live(cv::Rect(k * width, b * band, width, band));
+          const cv::Mat image = padded(cv::Rect(k * width, b * band, width + 2 * shift, band));
+          cv::matchTemplate(image, templ, result, cv::TM_SQDIFF);
+          cv::Point at;
+          cv::minMaxLoc(result, nullptr, nullptr, &at, nullptr);
+          found += at.x == shift;
+        }
+      }
+      return found;
+    };
+    zero_shifts = search();
+    if (!check(state, zero_shifts == p.bands * p.sectors, "peer sector shifts of a strip against itself not all 0")) return;
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(search());
+      benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(reference.total()));
+  });
+  add("BM_CompassDisplacement_Floor/16x360", [](benchmark::State& state) { memcpy_floor(state, 2U * 16U * 360U * sizeof(float)); });
   return true;
 }();
 
