@@ -516,6 +516,27 @@ class Script final : public sm::robot::Camera {
 
 }  // namespace
 
+namespace {
+
+// The chain 0 → 1 → 2 → 3 of four unrelated textures (word 0, no duals) and the navigator's
+// params for frames that are the map's own images (no blur), lost after 3 frames far from both
+// ends, with the default compass (166 × 166, centre (83, 83), radii 20-80 px).
+struct TextureChain {
+  topo::TopologicalMap map{cv::Size(166, 166)};
+  std::vector<cv::Mat> nodes;
+  nav::Navigator::Params params;
+  TextureChain() {
+    for (std::uint64_t n = 0; n < 4; ++n) nodes.push_back(disc(11 + n));
+    for (const cv::Mat& m : nodes) map.add_node(m);
+    for (int n = 0; n < 3; ++n) map.add_link(n, n + 1, 0, std::nullopt);
+    params.image.blur_sigma = 0.0;
+    params.follower.lost_frames = 3;
+    params.compass = topo::PanoramicCompass::Params{};
+  }
+};
+
+}  // namespace
+
 // Both kinds of re-localisation count. On the chain 0 → 1 → 2 → 3 of four unrelated textures
 // the robot sees node 0, then a blank wall (lost: the SSD to node 1 rises past the link's
 // own), then node 1's image (the follower re-localises there: 1), the wall again (lost on
@@ -525,15 +546,10 @@ class Script final : public sm::robot::Camera {
 // the follower's count after the navigator's own re-localisation, and the loop takes that into
 // account).
 TEST(Navigator, CountsTheFollowersAndItsOwnRelocalisations) {
-  topo::TopologicalMap map({166, 166});
-  std::vector<cv::Mat> nodes;
-  for (std::uint64_t n = 0; n < 4; ++n) nodes.push_back(disc(11 + n));
-  for (const cv::Mat& m : nodes) map.add_node(m);
-  for (int n = 0; n < 3; ++n) map.add_link(n, n + 1, 0, std::nullopt);
-  nav::Navigator::Params np;
-  np.image.blur_sigma = 0.0;  // the frames are the map's images
-  np.follower.lost_frames = 3;
-  np.compass = topo::PanoramicCompass::Params{};  // 166 × 166, centre (83, 83), radii 20-80 px
+  const TextureChain chain;
+  const topo::TopologicalMap& map = chain.map;
+  const std::vector<cv::Mat>& nodes = chain.nodes;
+  const nav::Navigator::Params& np = chain.params;
   ASSERT_GT(topo::ssd(nodes[2], rotated(nodes[2], 25.0), true), np.follower.relocalize_ssd)
       << "plain SSD cannot re-localise";
   const cv::Mat wall(166, 166, CV_8UC1, cv::Scalar(128));
@@ -565,15 +581,10 @@ class Recording final : public sm::robot::MobileBase {
 // rad/s; on the image turned by 5° at +steer_gain |α| = 0.087 rad/s; once within align_angle
 // (the image turned by 1°) it runs node 1's word again.
 TEST(Navigator, AfterACompassRelocalisationTheBaseTurnsToTheNodesHeadingFirst) {
-  topo::TopologicalMap map({166, 166});
-  std::vector<cv::Mat> nodes;
-  for (std::uint64_t n = 0; n < 4; ++n) nodes.push_back(disc(11 + n));
-  for (const cv::Mat& m : nodes) map.add_node(m);
-  for (int n = 0; n < 3; ++n) map.add_link(n, n + 1, 0, std::nullopt);
-  nav::Navigator::Params np;
-  np.image.blur_sigma = 0.0;  // the frames are the map's images
-  np.follower.lost_frames = 3;
-  np.compass = topo::PanoramicCompass::Params{};
+  TextureChain chain;
+  const topo::TopologicalMap& map = chain.map;
+  const std::vector<cv::Mat>& nodes = chain.nodes;
+  nav::Navigator::Params& np = chain.params;
   np.compass->max_angle = kPi;
   const cv::Mat wall(166, 166, CV_8UC1, cv::Scalar(128));
   Script camera({nodes[0], wall, wall, wall, rotated(nodes[1], 25.0), rotated(nodes[1], 25.0), rotated(nodes[1], 5.0),
