@@ -87,6 +87,7 @@ Navigator::Navigator(const topomap::TopologicalMap& map, std::vector<robot::Plan
     compass_.emplace(*p_.compass);
     // Every node's strip now, so that a step allocates nothing when it meets a new node.
     node_strips_.resize(static_cast<std::size_t>(map.size()));
+    readings_.resize(static_cast<std::size_t>(map.size()));
     for (int n = 0; n < map.size(); ++n) compass_->unwrap(map.node(n).image, node_strips_[static_cast<std::size_t>(n)]);
   }
 }
@@ -101,16 +102,25 @@ std::vector<robot::PlanarVelocity> Navigator::word_velocities(const vocabulary::
   return out;
 }
 
-std::optional<topomap::CompassReading> Navigator::compass_reading(const cv::Mat& image, int node) {
+const std::optional<topomap::CompassReading>& Navigator::compass_reading(const cv::Mat& image, int node) {
   // A node added to the map after construction gets its strip on first use.
-  if (node_strips_.size() < static_cast<std::size_t>(map_->size())) node_strips_.resize(static_cast<std::size_t>(map_->size()));
+  if (node_strips_.size() < static_cast<std::size_t>(map_->size())) {
+    node_strips_.resize(static_cast<std::size_t>(map_->size()));
+    readings_.resize(static_cast<std::size_t>(map_->size()));
+  }
   cv::Mat& strip = node_strips_[static_cast<std::size_t>(node)];
   if (strip.empty()) compass_->unwrap(map_->node(node).image, strip);
-  if (!live_unwrapped_) {
+  if (live_frame_ != frame_count_) {
     compass_->unwrap(image, live_strip_);
-    live_unwrapped_ = true;
+    live_frame_ = frame_count_;
   }
-  return compass_->rotation(live_strip_, strip);
+  // follow(), relocalize(), align() and command() ask for the same node on one frame.
+  CachedReading& cached = readings_[static_cast<std::size_t>(node)];
+  if (cached.frame != frame_count_) {
+    cached.reading = compass_->rotation(live_strip_, strip);
+    cached.frame = frame_count_;
+  }
+  return cached.reading;
 }
 
 double Navigator::aligned_ssd(const cv::Mat& image, int node) {
@@ -224,7 +234,7 @@ void Navigator::run(robot::Camera& camera, robot::MobileBase& base, int goal, Na
     }
     ++result.frames;
     const cv::Mat& image = imager_.convert(frame_.image);
-    live_unwrapped_ = false;  // a new frame
+    ++frame_count_;  // a new frame: the compass strip and readings of the last are stale
     if (!started) {
       // The map is not empty (goal is one of its nodes), so localize() has an answer.
       const std::optional<topomap::Localization> here = topomap::localize(*map_, image, p_.follower.remove_mean);

@@ -1,30 +1,22 @@
 // topomap: the route follower on a chain of uniform-grey places, where the SSD of a live grey
 // level x to a place of grey g is (x − g)² / 255² (the switches are known in closed form); the
-// valley rule's prime and max_minimum; re-localisation when lost; the compass against
-// images rotated by a known angle (cv::warpAffine) and against the rendered arena (a robot
-// turned by δ); bad input.
-#include <sensorimotor/testbed/omni_arena.hpp>
+// valley rule's prime, max_minimum and shallow_rise; re-localisation when lost; bad input.
+// The compass's tests are in compass_test.cpp.
 #include <sensorimotor/topomap.hpp>
 
 #include <sensorimotor_test.hpp>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
-#include <algorithm>
-#include <cmath>
 #include <limits>
-#include <optional>
+#include <string>
 #include <vector>
 
 namespace sm = sensorimotor;
 namespace topo = sensorimotor::topomap;
-namespace tb = sensorimotor::testbed;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 cv::Mat grey(int level) { return cv::Mat(8, 8, CV_8UC1, cv::Scalar(level)); }
 
@@ -258,141 +250,12 @@ TEST(ValleyDetector, ShallowRisePassesAMinimumShallowerThanDepth) {
   for (double d : {0.0030, 0.0025, 0.0028, 0.0031, 0.0036}) EXPECT_FALSE(far.push(d)) << d;
   p.shallow_rise = 0.00001;  // below rise
   sm::test::expect_invalid_argument([&] { topo::ValleyDetector{p}; }, {"ValleyDetector::Params::validate", "shallow_rise"}, "rise");
-}
-
-// The strip is S(r_i, φ_j) = I(c + r_i (cos φ_j, sin φ_j)), bilinear, 0 outside the image:
-// against cv::remap of the same points (which quantises them to 1/32 px and rounds to a grey
-// level), within one grey level on a smooth image, for a ring inside the image and one that
-// leaves it (r_max past the border).
-TEST(PanoramicCompass, UnwrapSamplesTheRingsAsCvRemap) {
-  cv::Mat image(120, 100, CV_8UC1);
-  cv::RNG rng(5);
-  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
-  cv::GaussianBlur(image, image, cv::Size(), 3.0);
-  for (const double r_max : {40.0, 70.0}) {
-    topo::PanoramicCompass::Params p;
-    p.image_size = image.size();
-    p.centre = {47.3, 61.8};
-    p.r_min = 6.5;
-    p.r_max = r_max;
-    p.rings = 9;
-    p.bins = 200;
-    topo::PanoramicCompass compass(p);
-    const cv::Mat strip = compass.unwrap(image);
-    ASSERT_EQ(strip.type(), CV_32FC1);
-    ASSERT_EQ(strip.size(), cv::Size(200, 9));
-    cv::Mat map_x(9, 200, CV_32FC1), map_y(9, 200, CV_32FC1);
-    for (int i = 0; i < 9; ++i) {
-      const double r = p.r_min + (p.r_max - p.r_min) * i / 8.0;
-      for (int j = 0; j < 200; ++j) {
-        map_x.at<float>(i, j) = static_cast<float>(p.centre.x + r * std::cos(2.0 * kPi * j / 200));
-        map_y.at<float>(i, j) = static_cast<float>(p.centre.y + r * std::sin(2.0 * kPi * j / 200));
-      }
-    }
-    cv::Mat theirs;
-    cv::remap(image, theirs, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
-    int outside = 0, compared = 0;
-    double worst = 0.0;
-    for (int i = 0; i < 9; ++i) {
-      for (int j = 0; j < 200; ++j) {
-        const double x = map_x.at<float>(i, j), y = map_y.at<float>(i, j);
-        if (x <= -1.0 || y <= -1.0 || x >= image.cols || y >= image.rows) {
-          ++outside;
-          EXPECT_EQ(strip.at<float>(i, j), 0.0f) << i << ", " << j;
-        } else if (x >= 0.0 && y >= 0.0 && x <= image.cols - 1.0 && y <= image.rows - 1.0) {
-          ++compared;
-          worst = std::max(worst, std::abs(strip.at<float>(i, j) - theirs.at<unsigned char>(i, j)) * 1.0);
-        }
-      }
-    }
-    EXPECT_LE(worst, 1.0) << r_max;
-    EXPECT_GT(compared, 1000) << r_max;
-    if (r_max > 60.0) {
-      EXPECT_GT(outside, 50);
-    }
+  // A NaN rise is reported as rise, not as the shallow_rise compared with it.
+  p.rise = std::numeric_limits<double>::quiet_NaN();
+  sm::test::expect_invalid_argument([&] { topo::ValleyDetector{p}; }, {"ValleyDetector::Params::validate", "rise"}, "nan");
+  try {
+    topo::ValleyDetector{p};
+  } catch (const sm::InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()).find("shallow_rise"), std::string::npos) << e.what();
   }
-}
-
-// A textured disc rotated by β about the centre (clockwise as displayed: +φ) reads α = β.
-TEST(PanoramicCompass, RecoversAKnownRotationOfTheImage) {
-  cv::Mat image(120, 120, CV_8UC1);
-  cv::RNG rng(3);
-  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
-  cv::GaussianBlur(image, image, cv::Size(), 2.0);
-  topo::PanoramicCompass::Params p;
-  p.image_size = image.size();
-  p.centre = {60.0, 60.0};
-  p.r_min = 10.0;
-  p.r_max = 50.0;
-  topo::PanoramicCompass compass(p);
-  const cv::Mat reference = compass.unwrap(image);
-  for (double beta_deg : {-25.0, -7.3, -0.4, 0.0, 2.6, 11.0, 30.0}) {
-    cv::Mat rotated;
-    // getRotationMatrix2D turns counter-clockwise as displayed for a positive angle.
-    cv::warpAffine(image, rotated, cv::getRotationMatrix2D(cv::Point2f(60.0f, 60.0f), -beta_deg, 1.0), image.size(), cv::INTER_LINEAR);
-    const std::optional<topo::CompassReading> r = compass.rotation(compass.unwrap(rotated), reference);
-    ASSERT_TRUE(r.has_value()) << beta_deg;
-    EXPECT_NEAR(r->angle * 180.0 / kPi, beta_deg, 0.25) << beta_deg;
-    EXPECT_LE(r->ssd, r->unshifted_ssd + 1e-12);
-  }
-  // One bright bearing, φ = 0 (a Gaussian of 15° in φ), seen turned by 60°: the cost falls
-  // all the way to the end of the ±34° range, so the rotation is beyond it: no answer.
-  cv::Mat beacon(120, 120, CV_8UC1), turned(120, 120, CV_8UC1);
-  for (int y = 0; y < 120; ++y) {
-    for (int x = 0; x < 120; ++x) {
-      const double phi = std::atan2(y - 60.0, x - 60.0);
-      const auto lobe = [](double d) {
-        const double w = std::remainder(d, 2.0 * kPi);
-        return static_cast<unsigned char>(std::lround(255.0 * std::exp(-w * w / (2.0 * 0.26 * 0.26))));
-      };
-      beacon.at<unsigned char>(y, x) = lobe(phi);
-      turned.at<unsigned char>(y, x) = lobe(phi - 60.0 * kPi / 180.0);
-    }
-  }
-  const cv::Mat beacon_strip = compass.unwrap(beacon);
-  EXPECT_FALSE(compass.rotation(compass.unwrap(turned), beacon_strip).has_value());
-  const std::optional<topo::CompassReading> same = compass.rotation(beacon_strip, beacon_strip);
-  ASSERT_TRUE(same.has_value());
-  EXPECT_NEAR(same->angle, 0.0, 1e-9);
-}
-
-// The testbed's camera: a robot turned counter-clockwise by δ sees its image turned by α = −δ
-// (the heading_sign of −1 example 07 gives the navigator).
-TEST(PanoramicCompass, ARobotTurnedByDeltaReadsMinusDeltaInTheArena) {
-  const tb::OmniArena arena(tb::OmniArena::small());
-  topo::PanoramicCompass::Params p;
-  p.image_size = arena.params().image_size;
-  p.centre = {arena.camera().params().cx, arena.camera().params().cy};
-  p.r_min = arena.camera().params().ring_inner + 4.0;
-  p.r_max = arena.camera().params().ring_outer - 4.0;
-  topo::PanoramicCompass compass(p);
-  const tb::GroundPose pose{4.0, 3.0, 0.3};
-  cv::Mat a, b;
-  cv::GaussianBlur(arena.render(pose, {}, 1), a, cv::Size(), 4.0);
-  const cv::Mat reference = compass.unwrap(a);
-  for (double delta_deg : {-20.0, -3.0, 1.0, 10.0}) {
-    tb::GroundPose turned = pose;
-    turned.theta += delta_deg * kPi / 180.0;
-    cv::GaussianBlur(arena.render(turned, {}, 2), b, cv::Size(), 4.0);
-    const std::optional<topo::CompassReading> r = compass.rotation(compass.unwrap(b), reference);
-    ASSERT_TRUE(r.has_value());
-    EXPECT_NEAR(r->angle * 180.0 / kPi, -delta_deg, 0.3) << delta_deg;
-  }
-}
-
-TEST(PanoramicCompass, BadInput) {
-  topo::PanoramicCompass::Params p;
-  topo::PanoramicCompass compass(p);
-  sm::test::expect_invalid_argument([&] { (void)compass.unwrap(cv::Mat(10, 10, CV_8UC1)); }, {"PanoramicCompass::unwrap", "image"}, "size");
-  const cv::Mat strip = compass.unwrap(cv::Mat(166, 166, CV_8UC1, cv::Scalar(9)));
-  sm::test::expect_invalid_argument([&] { (void)compass.rotation(strip, cv::Mat(3, 3, CV_32FC1)); }, {"PanoramicCompass::rotation", "reference"}, "size");
-  sm::test::expect_invalid_argument([&] { (void)compass.rotation(cv::Mat(), strip); }, {"PanoramicCompass::rotation", "live"}, "empty");
-  p.r_max = p.r_min;
-  sm::test::expect_invalid_argument([&] { topo::PanoramicCompass{p}; }, {"PanoramicCompass::Params::validate", "r_max"}, "r_max");
-  p = topo::PanoramicCompass::Params{};
-  p.bins = 4;
-  sm::test::expect_invalid_argument([&] { topo::PanoramicCompass{p}; }, {"PanoramicCompass::Params::validate", "bins"}, "bins");
-  p = topo::PanoramicCompass::Params{};
-  p.centre.x = std::nan("");
-  sm::test::expect_invalid_argument([&] { topo::PanoramicCompass{p}; }, {"PanoramicCompass::Params::validate", "centre.x"}, "NaN");
 }

@@ -14,6 +14,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -131,7 +132,7 @@ class Navigator {
   void run(robot::Camera& camera, robot::MobileBase& base, int goal, NavigationResult& result);
   robot::PlanarVelocity command(const topomap::RouteFollower::Step& step, const cv::Mat& image);
   const topomap::RouteFollower::Step& follow(const cv::Mat& image);
-  std::optional<topomap::CompassReading> compass_reading(const cv::Mat& image, int node);
+  const std::optional<topomap::CompassReading>& compass_reading(const cv::Mat& image, int node);
   double aligned_ssd(const cv::Mat& image, int node);
   bool relocalize(const cv::Mat& image, int goal);
   bool align(const cv::Mat& image, robot::MobileBase& base);
@@ -144,7 +145,14 @@ class Navigator {
   std::optional<topomap::PanoramicCompass> compass_;
   std::vector<DeepMat> node_strips_;  // the compass strip of each node
   DeepMat live_strip_, rotated_;
-  bool live_unwrapped_ = false;  // live_strip_ holds this frame's strip
+  // The compass angle of the live frame against a node, computed once a frame.
+  struct CachedReading {
+    std::uint64_t frame = 0;  // frame_count_ when computed (0: never)
+    std::optional<topomap::CompassReading> reading;
+  };
+  std::vector<CachedReading> readings_;  // of each node
+  std::uint64_t frame_count_ = 0;        // frames of run(), from 1
+  std::uint64_t live_frame_ = 0;         // the frame live_strip_ was unwrapped from
   int align_ = -1;               // the node whose heading the base turns to (−1: none)
   int align_frames_ = 0;
   robot::Frame frame_;

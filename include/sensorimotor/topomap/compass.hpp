@@ -148,16 +148,13 @@ class PanoramicCompass {
     check_grey(reference, fn, "reference");
     const int n = 2 * max_shift_ + 1;
     cost_.assign(static_cast<std::size_t>(n), 0.0);
-    for (int k = 0; k < n; ++k) cost_[static_cast<std::size_t>(k)] = shifted_cost(live, reference, k - max_shift_);
-    int best = 0;
-    for (int k = 1; k < n; ++k) {
-      if (cost_[static_cast<std::size_t>(k)] < cost_[static_cast<std::size_t>(best)]) best = k;
+    for (int k = 0; k < n; ++k) {
+      cost_[static_cast<std::size_t>(k)] = window_cost(live, reference, 0, p_.rings, 0, p_.bins, k - max_shift_);
     }
-    if (best == 0 || best == n - 1) return std::nullopt;
-    const double c0 = cost_[static_cast<std::size_t>(best - 1)], c1 = cost_[static_cast<std::size_t>(best)],
-                 c2 = cost_[static_cast<std::size_t>(best + 1)];
-    const double curvature = c0 - 2.0 * c1 + c2;
-    const double offset = curvature > 0.0 ? std::clamp(0.5 * (c0 - c2) / curvature, -0.5, 0.5) : 0.0;
+    const std::optional<Minimum> least = interior_minimum();
+    if (!least) return std::nullopt;
+    const int best = least->index;
+    const double offset = least->offset, c1 = cost_[static_cast<std::size_t>(best)];
     CompassReading out;
     out.angle = 2.0 * kPi * (best - max_shift_ + offset) / p_.bins;
     out.ssd = c1;
@@ -193,17 +190,13 @@ class PanoramicCompass {
       int used = 0;
       for (int k = 0; k < sectors; ++k) {
         const int j0 = k * p_.bins / sectors, j1 = (k + 1) * p_.bins / sectors;
-        for (int t = 0; t < n; ++t) cost_[static_cast<std::size_t>(t)] = sector_cost(live, reference, r0, r1, j0, j1, s0 + t - sector_shift_);
-        int best = 0;
-        for (int t = 1; t < n; ++t) {
-          if (cost_[static_cast<std::size_t>(t)] < cost_[static_cast<std::size_t>(best)]) best = t;
+        for (int t = 0; t < n; ++t) {
+          cost_[static_cast<std::size_t>(t)] = window_cost(live, reference, r0, r1, j0, j1, s0 + t - sector_shift_);
         }
-        if (best == 0 || best == n - 1) continue;
-        const double c0 = cost_[static_cast<std::size_t>(best - 1)], c1 = cost_[static_cast<std::size_t>(best)],
-                     c2 = cost_[static_cast<std::size_t>(best + 1)];
-        const double curvature = c0 - 2.0 * c1 + c2;
-        if (!(curvature > 1e-12)) continue;
-        const double offset = std::clamp(0.5 * (c0 - c2) / curvature, -0.5, 0.5);
+        const std::optional<Minimum> least = interior_minimum();
+        if (!least || !(least->curvature > 1e-12)) continue;
+        const int best = least->index;
+        const double offset = least->offset, curvature = least->curvature;
         const double delta = (best - sector_shift_ + s0 + offset) * bin - angle;  // beyond `angle`
         // The sector's centre in the live strip, turned back by its shift: the reference bearing.
         const double phi = 0.5 * (j0 + j1) * bin - angle - delta;
@@ -247,50 +240,56 @@ class PanoramicCompass {
     }
   }
 
-  // The mean-removed normalised SSD of live(φ_j) against reference(φ_{j−s}).
-  [[nodiscard]] double shifted_cost(const cv::Mat& live, const cv::Mat& reference, int s) const {
+  // The mean-removed normalised SSD of live(φ_j) against reference(φ_{j−s}) over rings
+  // [r0, r1) and bins [j0, j1) of the live strip; summed row by row in the two runs where
+  // j − s does not wrap.
+  [[nodiscard]] double window_cost(const cv::Mat& live, const cv::Mat& reference, int r0, int r1, int j0, int j1, int s) const {
     const int bins = p_.bins;
+    const int start = (((j0 - s) % bins) + bins) % bins;  // the reference bin of j0
+    const int wrap = j0 + std::min(j1 - j0, bins - start);  // the first j whose source wraps to 0
     double sum = 0.0, sum_sq = 0.0;
-    for (int i = 0; i < p_.rings; ++i) {
+    for (int i = r0; i < r1; ++i) {
       const float* l = live.ptr<float>(i);
       const float* r = reference.ptr<float>(i);
-      const int split = ((s % bins) + bins) % bins;  // j − s wraps below `split`
       double row_sum = 0.0, row_sq = 0.0;
-      for (int j = 0; j < split; ++j) {
-        const double d = static_cast<double>(l[j]) - r[j - split + bins];
+      for (int j = j0; j < wrap; ++j) {
+        const double d = static_cast<double>(l[j]) - r[start + (j - j0)];
         row_sum += d;
         row_sq += d * d;
       }
-      for (int j = split; j < bins; ++j) {
-        const double d = static_cast<double>(l[j]) - r[j - split];
+      for (int j = wrap; j < j1; ++j) {
+        const double d = static_cast<double>(l[j]) - r[j - wrap];
         row_sum += d;
         row_sq += d * d;
       }
       sum += row_sum;
       sum_sq += row_sq;
     }
-    const double count = static_cast<double>(p_.rings) * bins;
+    const double count = static_cast<double>(r1 - r0) * (j1 - j0);
     return std::max(0.0, sum_sq - sum * sum / count) / (count * 255.0 * 255.0);
   }
 
-  // The mean-removed normalised SSD of live(φ_j) against reference(φ_{j−s}) over rings
-  // [r0, r1) and bins [j0, j1) of the live strip.
-  [[nodiscard]] double sector_cost(const cv::Mat& live, const cv::Mat& reference, int r0, int r1, int j0, int j1, int s) const {
-    const int bins = p_.bins;
-    double sum = 0.0, sum_sq = 0.0;
-    for (int i = r0; i < r1; ++i) {
-      const float* l = live.ptr<float>(i);
-      const float* r = reference.ptr<float>(i);
-      int src = (((j0 - s) % bins) + bins) % bins;
-      for (int j = j0; j < j1; ++j) {
-        const double d = static_cast<double>(l[j]) - r[src];
-        sum += d;
-        sum_sq += d * d;
-        if (++src == bins) src = 0;
-      }
+  // The least of cost_ when it is not at either end, with the vertex of the parabola through it
+  // and its two neighbours (offset in [−½, ½] bins, 0 when the curvature is not positive).
+  struct Minimum {
+    int index = 0;
+    double offset = 0.0;
+    double curvature = 0.0;
+  };
+  [[nodiscard]] std::optional<Minimum> interior_minimum() const {
+    const int n = static_cast<int>(cost_.size());
+    int best = 0;
+    for (int k = 1; k < n; ++k) {
+      if (cost_[static_cast<std::size_t>(k)] < cost_[static_cast<std::size_t>(best)]) best = k;
     }
-    const double count = static_cast<double>(r1 - r0) * (j1 - j0);
-    return std::max(0.0, sum_sq - sum * sum / count) / (count * 255.0 * 255.0);
+    if (best == 0 || best == n - 1) return std::nullopt;
+    const double c0 = cost_[static_cast<std::size_t>(best - 1)], c1 = cost_[static_cast<std::size_t>(best)],
+                 c2 = cost_[static_cast<std::size_t>(best + 1)];
+    Minimum out;
+    out.index = best;
+    out.curvature = c0 - 2.0 * c1 + c2;
+    out.offset = out.curvature > 0.0 ? std::clamp(0.5 * (c0 - c2) / out.curvature, -0.5, 0.5) : 0.0;
+    return out;
   }
 
   // Solves the symmetric 3 × 3 system m x = v by Cramer's rule; false when it is near singular
@@ -312,7 +311,7 @@ class PanoramicCompass {
   std::vector<BilinearTaps> taps_;  // of each strip sample, ring by ring
   int max_shift_ = 1;
   int sector_shift_ = 1;
-  std::vector<double> cost_;  // scratch of rotation()
+  std::vector<double> cost_;  // scratch of rotation() and displacement(), reserved at construction
 };
 
 }  // namespace sensorimotor::topomap

@@ -37,9 +37,9 @@ class ValleyDetector {
     double shallow_rise = std::numeric_limits<double>::infinity();
     void validate() const {
       constexpr const char* fn = "ValleyDetector::Params::validate";
-      if (!(shallow_rise >= rise)) check::fail(fn, "shallow_rise", "must be >= rise (or infinity)", check::to_text(shallow_rise));
       check::non_negative(depth, fn, "depth");
       check::non_negative(rise, fn, "rise");
+      if (!(shallow_rise >= rise)) check::fail(fn, "shallow_rise", "must be >= rise (or infinity)", check::to_text(shallow_rise));
       if (!(max_minimum >= 0.0)) check::fail(fn, "max_minimum", "must be >= 0 (or infinity)", check::to_text(max_minimum));
       if (persistence < 1 || persistence > 1000) check::fail(fn, "persistence", "must be in [1, 1000]", std::to_string(persistence));
     }
