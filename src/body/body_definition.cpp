@@ -148,9 +148,14 @@ bool BodyDefinition::moved_at_rest(const Candidate& c) const {
 
 void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::VectorXd& q_h, const Eigen::VectorXd& q_a) {
   const double dt = stamp - *last_sample_;
-  // Capped at the correlation's largest sample: absurd posture jumps or intervals overflow.
-  const double v_a = std::min((q_a - q_a_sample_).norm() / dt, SlidingPearson::max_sample);  // eq. (8)
-  const double v_h = (q_h - q_h_sample_).norm() / dt;
+  // Capped at the correlation's largest sample: absurd posture jumps or intervals overflow. A
+  // distance and an interval that both overflow (∞ / ∞) count as the largest speed.
+  const auto speed = [dt](double distance) {
+    const double v = distance / dt;
+    return std::isnan(v) ? SlidingPearson::max_sample : std::min(v, SlidingPearson::max_sample);
+  };
+  const double v_a = speed((q_a - q_a_sample_).norm());  // eq. (8)
+  const double v_h = speed((q_h - q_h_sample_).norm());
   last_sample_ = stamp;
   q_h_sample_ = q_h;
   q_a_sample_ = q_a;

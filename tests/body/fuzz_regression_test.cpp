@@ -47,6 +47,22 @@ TEST(FuzzRegression, BodyDefinitionCapsTheSpeedsItCorrelates) {
   EXPECT_TRUE(std::isfinite(o->arm_speed));
 }
 
+// fuzz_body_definition (finding 68): stamps from −1.7e308 to 1.7e308 and a posture jump of the
+// same size: Δt and |Δq_a| both overflowed, V_a = ∞ / ∞ was NaN, std::min kept it, and
+// observe() threw SlidingPearson::push's "b must be finite". Both now count as the largest
+// speed: the sample is taken, V_a is finite and the head counts as moving.
+TEST(FuzzRegression, BodyDefinitionSpeedOfAnOverflowingIntervalIsFinite) {
+  sm::BodyDefinition body(sm::BodyDefinition::Params{});
+  const cv::Mat frame(48, 64, CV_8UC3, cv::Scalar(10, 20, 30));
+  (void)body.observe(frame, -1.7e308, Eigen::VectorXd::Constant(6, -1.7e308), Eigen::VectorXd::Constant(7, 1.7e308));
+  const sm::BodyObservation* o = nullptr;
+  EXPECT_NO_THROW(o = &body.observe(frame, 1.7e308, Eigen::VectorXd::Constant(6, 1.7e308), Eigen::VectorXd::Constant(7, -1.7e308)));
+  ASSERT_NE(o, nullptr);
+  EXPECT_TRUE(o->sampled);
+  EXPECT_EQ(o->arm_speed, sm::SlidingPearson::max_sample);
+  EXPECT_TRUE(o->head_moving);
+}
+
 // fuzz_view_shift_estimator: head_joints = 2^31 allocated a 2^31 x 2^31 matrix (std::bad_alloc);
 // min_pairs = SIZE_MAX (valid: never enough pairs) was rejected as "-1".
 TEST(FuzzRegression, ViewShiftEstimatorBounds) {
