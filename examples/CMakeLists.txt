@@ -52,7 +52,7 @@ if(SENSORIMOTOR_BUILD_TESTS AND TARGET example_02_body_definition)
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/body -P "${CMAKE_CURRENT_SOURCE_DIR}/02_body_definition/check.cmake")
   # 3 min in release (Exp. 3(a) runs 20 seeds), far longer under ASan: the debug and asan test
   # presets leave it out (label).
-  set_tests_properties(example.02_body_definition_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 900)
+  set_tests_properties(example.02_body_definition_acceptance PROPERTIES LABELS "example;acceptance" TIMEOUT 1800)
 endif()
 
 # The acceptance of 003 §2 (Table 1, Fig. 7-9) as a test, from the result lines of 06. The peer

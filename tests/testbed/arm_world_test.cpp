@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace tb = sensorimotor::testbed;
 
@@ -183,4 +184,101 @@ TEST(ArmWorld, SameSeedSameFramesAndTimeMustAdvance) {
   tb::ArmWorld::Params bad;
   bad.max_joint_speed = 0.0;
   SM_EXPECT_INVALID((void)tb::ArmWorld(clock, bad), "ArmWorld::Params", "max_joint_speed");
+  bad = tb::ArmWorld::Params{};
+  bad.exposure = 0.2;
+  SM_EXPECT_INVALID((void)tb::ArmWorld(clock, bad), "ArmWorld::Params", "exposure");
+}
+
+// Sub-pixel views: a pan of a quarter and of half a pixel (1 / 1600 and 1 / 800 rad) shows the
+// wall interpolated between the whole-pixel views: 0.75 A + 0.25 B and (A + B) / 2, within
+// one grey level (the bilinear weights are quantised to 1/32).
+TEST(ArmWorld, SubPixelPansSampleTheWallBilinearly) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet());
+  const Eigen::VectorXd away = vec({-1.0, -0.2, -1.2});
+  cv::Mat a, b;
+  world.render_at(vec({0.0, 0.0}), away).convertTo(a, CV_32FC3);
+  world.render_at(vec({1.0 / 400, 0.0}), away).convertTo(b, CV_32FC3);  // 1 px to the right
+  for (const double f : {0.25, 0.5}) {
+    cv::Mat between;
+    world.render_at(vec({f / 400, 0.0}), away).convertTo(between, CV_32FC3);
+    const cv::Mat expected = (1.0 - f) * a + f * b;
+    EXPECT_LE(cv::norm(between, expected, cv::NORM_INF), 1.0 + 1e-3) << f;
+    EXPECT_GT(cv::norm(between, a, cv::NORM_INF), 2.0) << f;  // not a whole-pixel view
+  }
+}
+
+// Sensor noise is drawn for every frame: on a still scene, frame − noiseless render has mean 0
+// and σ = noise_sigma (within 3 %); no two of 40 frames share it, and it is uncorrelated
+// between consecutive frames at every horizontal offset of up to 4 px (|ρ| < 0.01; a generator
+// whose start state is stepped by its own increment repeats the last frame's noise 4/3 px on).
+TEST(ArmWorld, SensorNoiseIsDrawnAfreshForEveryFrame) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld::Params p = quiet();
+  p.noise_sigma = 3.0;
+  tb::ArmWorld world(clock, p);
+  const Eigen::VectorXd away = vec({-1.0, -0.2, -1.2});
+  world.arm().command_positions(away);
+  clock.advance(2.0);  // the arm out of view and still
+  cv::Mat clean;
+  world.render_at(world.head().positions(), world.arm().positions()).convertTo(clean, CV_32FC3);
+  std::vector<cv::Mat> noise;
+  for (int k = 0; k < 40; ++k) {
+    clock.advance(1.0 / 30);
+    cv::Mat f;
+    world.camera().grab()->image.convertTo(f, CV_32FC3);
+    const cv::Mat n = f - clean;
+    noise.push_back(n.reshape(1));  // rows × (3 · cols)
+  }
+  cv::Scalar mean, sd;
+  cv::meanStdDev(noise[7], mean, sd);
+  EXPECT_NEAR(mean[0], 0.0, 0.05);
+  EXPECT_NEAR(sd[0], 3.0, 0.09);
+  for (std::size_t i = 0; i < noise.size(); ++i) {
+    for (std::size_t j = i + 1; j < noise.size(); ++j) EXPECT_GT(cv::norm(noise[i], noise[j], cv::NORM_INF), 0.0) << i << ", " << j;
+  }
+  const int cols = noise[0].cols;
+  for (std::size_t k = 1; k < noise.size(); k += 13) {
+    for (int offset = -12; offset <= 12; ++offset) {  // bytes: up to 4 px of 3 channels
+      const cv::Mat x = noise[k - 1].colRange(std::max(0, offset), cols + std::min(0, offset));
+      const cv::Mat y = noise[k].colRange(std::max(0, -offset), cols + std::min(0, -offset));
+      const double rho = x.dot(y) / std::sqrt(x.dot(x) * y.dot(y));
+      EXPECT_LT(std::abs(rho), 0.01) << "frames " << k - 1 << ", " << k << " offset " << offset << " bytes";
+    }
+  }
+}
+
+// Motion blur while the head turns: panning and tilting at (0.6, −0.45) rad/s with a 1/60 s
+// exposure, the scene moves by v = (−240, −180) px/s in the view, L = |v| T = 5 px during the
+// exposure. The noiseless frame is the mean of the views over the exposure (25 sub-pixel
+// renders at q + q̇ s, s ∈ [−T/2, T/2]) within 0.6 grey levels (mean |·|, inside a 6 px margin),
+// while the sharp view at q differs by more than 4 times that; a still head blurs nothing.
+TEST(ArmWorld, ATurningHeadBlursTheViewAlongItsMotion) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld::Params p = quiet();
+  p.exposure = 1.0 / 60;
+  tb::ArmWorld world(clock, p);
+  const Eigen::VectorXd away = vec({-1.0, -0.2, -1.2}), rate = vec({0.6, -0.45});
+  world.arm().command_positions(away);
+  clock.advance(2.0);
+  const cv::Mat still = world.camera().grab()->image.clone();
+  EXPECT_EQ(cv::norm(still, world.render_at(world.head().positions(), world.arm().positions()), cv::NORM_INF), 0.0);
+  world.head().command_velocities(rate);
+  clock.advance(0.2);
+  cv::Mat frame;
+  world.camera().grab()->image.convertTo(frame, CV_32FC3);
+  const Eigen::VectorXd q = world.head().positions(), arm = world.arm().positions();
+  cv::Mat mean = cv::Mat::zeros(frame.size(), CV_32FC3), sharp, view;
+  constexpr int kSamples = 25;
+  for (int i = 0; i < kSamples; ++i) {
+    const double s = (-0.5 + (i + 0.5) / kSamples) * p.exposure;
+    world.render_at(q + rate * s, arm).convertTo(view, CV_32FC3);
+    mean += view / kSamples;
+  }
+  world.render_at(q, arm).convertTo(sharp, CV_32FC3);
+  const cv::Rect inside(6, 6, frame.cols - 12, frame.rows - 12);
+  const double to_mean = cv::norm(frame(inside), mean(inside), cv::NORM_L1) / (inside.area() * 3.0);
+  const double to_sharp = cv::norm(frame(inside), sharp(inside), cv::NORM_L1) / (inside.area() * 3.0);
+  EXPECT_LT(to_mean, 0.6);
+  EXPECT_GT(to_sharp, 4.0 * to_mean);
 }

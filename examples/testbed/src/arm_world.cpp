@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace sensorimotor::testbed {
 namespace {
@@ -18,7 +20,6 @@ constexpr double kUpperArm = 170.0, kForearm = 140.0, kHandLength = 45.0, kStick
 constexpr int kUpperArmWidth = 36, kForearmWidth = 32, kHandWidth = 34, kStickWidth = 10;
 constexpr double kBallRadius = 16.0;
 constexpr double kMirrorLine = 620.0;  // x of the vertical line the mirroring person reflects the hand about
-constexpr int kNoiseBank = 6;
 
 const cv::Scalar kUpperArmColour(205, 205, 200);  // BGR: light grey cover
 const cv::Scalar kForearmColour(70, 65, 60);      // dark grey
@@ -32,7 +33,41 @@ cv::Point2d along(cv::Point2d from, double angle, double length) {
   return from + length * cv::Point2d(std::sin(angle), -std::cos(angle));
 }
 
-cv::Point to_px(cv::Point2d p) { return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))}; }
+// Drawing at 1/8 px (cv::line and cv::circle with shift = 3).
+constexpr int kShift = 3;
+constexpr double kSubPixel = 1 << kShift;
+cv::Point to_px(cv::Point2d p) {
+  return {static_cast<int>(std::lround(p.x * kSubPixel)), static_cast<int>(std::lround(p.y * kSubPixel))};
+}
+
+// Φ⁻¹((i + ½) / 2¹²) for i < 2¹², by bisection on Φ (computed once).
+constexpr int kNoiseBits = 12;
+const std::vector<double>& standard_normal_quantiles() {
+  static const std::vector<double> table = [] {
+    constexpr std::size_t n = std::size_t{1} << kNoiseBits;
+    std::vector<double> z(n);
+    for (std::size_t i = 0; i < n / 2; ++i) {
+      const double p = (static_cast<double>(i) + 0.5) / static_cast<double>(n);
+      double lo = -10.0, hi = 0.0;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      z[i] = 0.5 * (lo + hi);
+      z[n - 1 - i] = -z[i];
+    }
+    return z;
+  }();
+  return table;
+}
+
+// splitmix64: the per-frame noise generator.
+std::uint64_t splitmix(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
 
 }  // namespace
 
@@ -47,20 +82,21 @@ ArmPoints arm_points(const Eigen::VectorXd& arm_q) {
   return p;
 }
 
-cv::Point view_origin(const Eigen::VectorXd& head_q) {
+cv::Point2d view_origin(const Eigen::VectorXd& head_q) {
   check::vector_size(head_q, ArmWorld::kHeadJoints, "view_origin", "head_q");
   check::finite(head_q, "view_origin", "head_q");
   const double cx = kViewCentre.x + kPixelsPerRad * head_q[0];
   const double cy = kViewCentre.y - kPixelsPerRad * head_q[1];
   const cv::Size view = ArmWorld::kViewSize, wall = ArmWorld::kWallSize;
-  return {std::clamp(static_cast<int>(std::lround(cx - view.width / 2.0)), 0, wall.width - view.width),
-          std::clamp(static_cast<int>(std::lround(cy - view.height / 2.0)), 0, wall.height - view.height)};
+  return {std::clamp(cx - view.width / 2.0, 0.0, static_cast<double>(wall.width - view.width)),
+          std::clamp(cy - view.height / 2.0, 0.0, static_cast<double>(wall.height - view.height))};
 }
 
 void ArmWorld::Params::validate() const {
   check::non_negative(noise_sigma, "ArmWorld::Params", "noise_sigma");
   check::in_range(flicker_sigma, 0.0, 0.2, "ArmWorld::Params", "flicker_sigma");
   check::positive(max_joint_speed, "ArmWorld::Params", "max_joint_speed");
+  check::in_range(exposure, 0.0, 0.1, "ArmWorld::Params", "exposure");
 }
 
 // Joint state of one group: velocity or position control, limits.
@@ -132,6 +168,7 @@ class ArmWorld::Camera final : public robot::Camera {
                   check::to_text(w.last_stamp_), check::to_text(now));
     }
     w.last_stamp_ = now;
+    ++w.frames_;
     w.frame_ = w.render(w.head_joints_->q, w.arm_joints_->q, w.body_mask_, w.distractor_mask_, true);
     w.frame_.copyTo(frame.image);
     frame.stamp = now;
@@ -146,7 +183,9 @@ class ArmWorld::Camera final : public robot::Camera {
 ArmWorld::ArmWorld(robot::Clock& clock, const Params& params)
     : clock_(&clock), params_(params), synced_(clock.now()), rng_(params.seed) {
   params_.validate();
-  wall_ = textured_background(kWallSize, params_.seed * 7919 + 17);
+  // One replicated column and row beyond the wall, read (with weight 0) by the bilinear view
+  // of the bottom-right-most origin.
+  cv::copyMakeBorder(textured_background(kWallSize, params_.seed * 7919 + 17), wall_, 0, 1, 0, 1, cv::BORDER_REPLICATE);
   Eigen::VectorXd head_lo(kHeadJoints), head_hi(kHeadJoints), arm_lo(kArmJoints), arm_hi(kArmJoints);
   head_lo << -0.9, -0.6;
   head_hi << 0.9, 0.6;
@@ -158,18 +197,11 @@ ArmWorld::ArmWorld(robot::Clock& clock, const Params& params)
   head_group_ = std::make_unique<JointGroup>(*this, *head_joints_, "ArmWorld::head()");
   arm_group_ = std::make_unique<JointGroup>(*this, *arm_joints_, "ArmWorld::arm()");
 
-  // Camera noise as banks of non-negative parts, added and subtracted (saturating).
-  cv::RNG noise_rng(params_.seed * 104729 + 3);
-  for (int k = 0; k < kNoiseBank; ++k) {
-    cv::Mat n(kViewSize, CV_16SC3);
-    noise_rng.fill(n, cv::RNG::NORMAL, 0.0, std::max(params_.noise_sigma, 1e-9));
-    cv::Mat up, down;
-    cv::max(n, 0, up);
-    cv::max(-n, 0, down);
-    up.convertTo(up, CV_8UC3);
-    down.convertTo(down, CV_8UC3);
-    noise_up_.push_back(up);
-    noise_down_.push_back(down);
+  // Rounded noise quantiles: σ Φ⁻¹((i + ½) / 2¹²).
+  const std::vector<double>& z = standard_normal_quantiles();
+  noise_table_.resize(z.size());
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    noise_table_[i] = static_cast<std::int16_t>(std::lround(std::clamp(params_.noise_sigma * z[i], -255.0, 255.0)));
   }
   ball_ = cv::Point2d(400.0, 400.0);
   ball_target_ = ball_;
@@ -248,15 +280,35 @@ cv::Mat ArmWorld::render_at(const Eigen::VectorXd& head_q, const Eigen::VectorXd
 }
 
 cv::Mat ArmWorld::render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& arm_q, cv::Mat& body, cv::Mat& other,
-                         bool add_noise) {
-  const cv::Point origin = view_origin(head_q);
-  const int x0 = origin.x, y0 = origin.y;
-  const cv::Point2d shift(x0, y0);
+                         bool camera_effects) {
+  const cv::Point2d shift = view_origin(head_q);
 
   cv::Mat image;
   std::normal_distribution<double> gauss(0.0, 1.0);
-  const double gain = add_noise ? 1.0 + params_.flicker_sigma * gauss(rng_) : 1.0;
-  wall_(cv::Rect(x0, y0, kViewSize.width, kViewSize.height)).convertTo(image, CV_8UC3, gain);
+  // Clamped below 2, where the 16-bit bilinear sums below would overflow (5 σ at flicker_sigma 0.2).
+  const double gain = camera_effects ? std::clamp(1.0 + params_.flicker_sigma * gauss(rng_), 0.0, 1.99) : 1.0;
+  // Pixel (x, y) of the view is the wall at (x, y) + shift, bilinear (weights of 1/128, the
+  // gain folded in; 16-bit sums, which the compiler vectorises).
+  {
+    const int x0 = static_cast<int>(std::floor(shift.x)), y0 = static_cast<int>(std::floor(shift.y));
+    const double fx = shift.x - x0, fy = shift.y - y0, scale = 128.0 * gain;
+    const auto weight = [](double w) { return static_cast<std::uint16_t>(std::lround(w)); };
+    const std::uint16_t w00 = weight(scale * (1 - fx) * (1 - fy)), w01 = weight(scale * fx * (1 - fy));
+    const std::uint16_t w10 = weight(scale * (1 - fx) * fy), w11 = weight(scale * fx * fy);
+    image.create(kViewSize, CV_8UC3);
+    const int n = kViewSize.width * 3;
+    for (int y = 0; y < kViewSize.height; ++y) {
+      const std::uint8_t* a = wall_.ptr<std::uint8_t>(y0 + y) + 3 * x0;
+      const std::uint8_t* b = wall_.ptr<std::uint8_t>(y0 + y + 1) + 3 * x0;
+      std::uint8_t* out = image.ptr<std::uint8_t>(y);
+      for (int k = 0; k < n; ++k) {
+        // At most 255 · 128 · 1.99 + 64 < 2^16.
+        const std::uint16_t sum = static_cast<std::uint16_t>(w00 * a[k] + w01 * a[k + 3] + w10 * b[k] + w11 * b[k + 3] + 64);
+        const std::uint16_t v = static_cast<std::uint16_t>(sum >> 7);
+        out[k] = static_cast<std::uint8_t>(v > 255 ? 255 : v);
+      }
+    }
+  }
   body.create(kViewSize, CV_8UC1);
   body.setTo(0);
   other.create(kViewSize, CV_8UC1);
@@ -266,8 +318,8 @@ cv::Mat ArmWorld::render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& a
   const ArmPoints p = arm_points(arm_q);
   auto link = [&](cv::Point2d a, cv::Point2d b, int width, const cv::Scalar& colour) {
     const cv::Point pa = to_px(a - shift), pb = to_px(b - shift);
-    cv::line(image, pa, pb, colour * gain, width, cv::LINE_8);
-    cv::line(body, pa, pb, cv::Scalar(255), width, cv::LINE_8);
+    cv::line(image, pa, pb, colour * gain, width, cv::LINE_8, kShift);
+    cv::line(body, pa, pb, cv::Scalar(255), width, cv::LINE_8, kShift);
   };
   link(p.shoulder, p.elbow, kUpperArmWidth, kUpperArmColour);
   link(p.elbow, p.wrist, kForearmWidth, kForearmColour);
@@ -286,17 +338,68 @@ cv::Mat ArmWorld::render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& a
     // left of the wall's centre, lower right otherwise.
     const cv::Point2d elbow_of_person = ball_ + cv::Point2d(ball_.x < kViewCentre.x ? -110.0 : 110.0, 90.0);
     const cv::Point pa = to_px(elbow_of_person - shift), pb = to_px(ball_ - shift);
-    cv::line(image, pa, pb, kPersonColour * gain, 22, cv::LINE_8);
-    cv::line(other, pa, pb, cv::Scalar(255), 22, cv::LINE_8);
-    cv::circle(image, pb, static_cast<int>(kBallRadius), kBallColour * gain, cv::FILLED, cv::LINE_8);
-    cv::circle(other, pb, static_cast<int>(kBallRadius), cv::Scalar(255), cv::FILLED, cv::LINE_8);
+    const int radius = static_cast<int>(kBallRadius * kSubPixel);
+    cv::line(image, pa, pb, kPersonColour * gain, 22, cv::LINE_8, kShift);
+    cv::line(other, pa, pb, cv::Scalar(255), 22, cv::LINE_8, kShift);
+    cv::circle(image, pb, radius, kBallColour * gain, cv::FILLED, cv::LINE_8, kShift);
+    cv::circle(other, pb, radius, cv::Scalar(255), cv::FILLED, cv::LINE_8, kShift);
     body.setTo(0, other);
   }
+  if (!camera_effects) return image;
 
-  if (add_noise && params_.noise_sigma > 0.0) {
-    std::uniform_int_distribution<int> pick(0, kNoiseBank - 1);
-    cv::add(image, noise_up_[static_cast<std::size_t>(pick(rng_))], image);
-    cv::subtract(image, noise_down_[static_cast<std::size_t>(pick(rng_))], image);
+  // Motion blur: the mean over the exposure of the scene moving at v = (−400 q̇_pan, 400 q̇_tilt)
+  // px/s, a box of length L = |v| T along v, sampled at m >= 2L points splatted bilinearly
+  // into the kernel.
+  const cv::Point2d v(-kPixelsPerRad * head_joints_->dq[0], kPixelsPerRad * head_joints_->dq[1]);
+  const double speed = std::hypot(v.x, v.y), length = speed * params_.exposure;
+  if (length >= 0.25) {
+    const cv::Point2d dir = v * (1.0 / speed);
+    const int half = static_cast<int>(std::ceil(0.5 * length)) + 1;
+    blur_kernel_.create(2 * half + 1, 2 * half + 1, CV_32F);
+    blur_kernel_.setTo(0);
+    const int m = std::max(2, static_cast<int>(std::ceil(2.0 * length)));
+    for (int i = 0; i < m; ++i) {
+      const double t = (-0.5 + (i + 0.5) / m) * length;
+      const double x = half + t * dir.x, y = half + t * dir.y;
+      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+      const double fx = x - x0, fy = y - y0;
+      blur_kernel_.at<float>(y0, x0) += static_cast<float>((1 - fx) * (1 - fy) / m);
+      blur_kernel_.at<float>(y0, x0 + 1) += static_cast<float>(fx * (1 - fy) / m);
+      blur_kernel_.at<float>(y0 + 1, x0) += static_cast<float>((1 - fx) * fy / m);
+      blur_kernel_.at<float>(y0 + 1, x0 + 1) += static_cast<float>(fx * fy / m);
+    }
+    cv::filter2D(image, image, -1, blur_kernel_, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+  }
+
+  // Sensor noise of this frame: 12-bit uniforms from splitmix64 seeded by (seed, frame), each
+  // mapped to a rounded Gaussian quantile (a table of 8 KB, in L1).
+  if (params_.noise_sigma > 0.0) {
+    // The two draws of the former noise bank's picks, kept so that the person's moves (drawn
+    // from the same generator) stay what they were for each seed.
+    std::uniform_int_distribution<int> former_pick(0, 5);
+    (void)former_pick(rng_);
+    (void)former_pick(rng_);
+    // The frame's start state is itself a splitmix64 output of (seed, frame): the frames'
+    // streams are unrelated (a start state stepped by the generator's own increment would
+    // repeat the last frame's noise one draw, 5 values or 5/3 px, further on).
+    std::uint64_t key = params_.seed * 0xD1B54A32D192ED03ULL ^ frames_ * 0xC2B2AE3D27D4EB4FULL;
+    std::uint64_t state = splitmix(key);
+    const std::int16_t* table = noise_table_.data();
+    noise_.create(kViewSize, CV_16SC3);
+    const int n = kViewSize.width * 3;  // a multiple of 5: five 12-bit uniforms a draw
+    constexpr std::uint64_t mask = (std::uint64_t{1} << kNoiseBits) - 1;
+    for (int y = 0; y < kViewSize.height; ++y) {
+      std::int16_t* row = noise_.ptr<std::int16_t>(y);
+      for (int x = 0; x < n; x += 5) {
+        const std::uint64_t r = splitmix(state);
+        for (int k = 0; k < 5; ++k) row[x + k] = table[(r >> (kNoiseBits * k)) & mask];
+      }
+      std::uint8_t* out = image.ptr<std::uint8_t>(y);
+      for (int x = 0; x < n; ++x) {  // added with saturation
+        const int noisy = out[x] + row[x];
+        out[x] = static_cast<std::uint8_t>(noisy < 0 ? 0 : (noisy > 255 ? 255 : noisy));
+      }
+    }
   }
   return image;
 }

@@ -37,6 +37,17 @@ namespace sensorimotor::testbed {
 ///   arm (it passes between the camera and the arm).
 /// Every grab() renders the scene at clock.now() and keeps the ground-truth body mask of that
 /// frame (arm, glove, held stick; minus what the person occludes).
+///
+/// The camera (closer to a real one than whole-pixel crops of a clean wall):
+/// - Sub-pixel views: the view origin is not rounded; the wall is sampled bilinearly and the
+///   arm, person and ball are drawn at 1/8 px.
+/// - Motion blur while the head turns: the frame is the mean of the scene over the exposure
+///   (Params::exposure, centred on the frame's time), i.e. a box of length |v| · exposure px
+///   along the image motion v = (−400 q̇_pan, 400 q̇_tilt) px/s of the head; the arm's own
+///   motion is not blurred.
+/// - Sensor noise drawn for every frame from a generator seeded by (seed, frame number):
+///   Gaussian of σ = noise_sigma per channel (quantiles of 12-bit uniforms, |n| ≤ 3.5 σ),
+///   added with saturation; and a global gain 1 + flicker_sigma · N(0, 1) per frame.
 class ArmWorld {
  public:
   enum class Distractor { none, random, mirroring };
@@ -49,6 +60,7 @@ class ArmWorld {
     double noise_sigma = 2.0;       ///< camera noise, grey levels (per channel, Gaussian)
     double flicker_sigma = 0.015;   ///< relative illumination gain noise per frame
     double max_joint_speed = 1.5;   ///< rad/s
+    double exposure = 1.0 / 120;    ///< s, the motion blur's exposure time (0: none), in [0, 0.1]
     void validate() const;
   };
 
@@ -97,7 +109,7 @@ class ArmWorld {
   friend class JointGroup;
 
   cv::Mat render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& arm_q, cv::Mat& body, cv::Mat& other,
-                 bool add_noise);
+                 bool camera_effects);
   void step_ball(double dt);
 
   robot::Clock* clock_;
@@ -113,8 +125,9 @@ class ArmWorld {
   cv::Point2d ball_target_;
   double ball_speed_ = 0.0;
   double ball_pause_ = 0.0;
-  std::vector<cv::Mat> noise_up_, noise_down_;
-  cv::Mat frame_, body_mask_, distractor_mask_;
+  std::vector<std::int16_t> noise_table_;  // σ Φ⁻¹((i + ½) / 2¹²), rounded, for i < 2¹²
+  std::uint64_t frames_ = 0;               // frames grabbed
+  cv::Mat frame_, body_mask_, distractor_mask_, blur_kernel_, noise_;
 };
 
 /// Absolute positions of the arm's joints in wall pixels: shoulder, elbow, wrist, hand tip.
@@ -124,8 +137,9 @@ struct ArmPoints {
 [[nodiscard]] ArmPoints arm_points(const Eigen::VectorXd& arm_q);
 
 /// Top-left corner of the camera view in wall pixels for head posture (pan, tilt), rad:
-/// (520 + 400 pan − 160, 360 − 400 tilt − 120), rounded and kept inside the wall. A wall
-/// point w is seen at view pixel w − view_origin(head_q).
-[[nodiscard]] cv::Point view_origin(const Eigen::VectorXd& head_q);
+/// (520 + 400 pan − 160, 360 − 400 tilt − 120), not rounded, kept inside the wall. A wall
+/// point w is seen at view pixel w − view_origin(head_q) (pixel (i, j) is the wall at
+/// (j, i) + origin, bilinear).
+[[nodiscard]] cv::Point2d view_origin(const Eigen::VectorXd& head_q);
 
 }  // namespace sensorimotor::testbed
