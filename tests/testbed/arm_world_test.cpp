@@ -3,6 +3,7 @@
 #include <sensorimotor_test.hpp>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -154,6 +155,66 @@ TEST(ArmWorld, RandomBallMovesAtArmLikeSpeedsAndOccludesTheArm) {
   EXPECT_GT(moving, 300);
   EXPECT_GT(in_view, 450);
   EXPECT_GT(occluding, 0);
+}
+
+// The hard distractor: its colour per seed, large near-camera blobs, moves that start and stop
+// with the arm, and a forearm that crosses the arm (counted against the world's own masks).
+TEST(ArmWorld, HardBallVariesItsColourComesCloseAndMovesWithTheArm) {
+  auto ball_colour = [](std::uint64_t seed) {
+    tb::DeterministicClock clock;
+    tb::ArmWorld::Params p = quiet(tb::ArmWorld::Distractor::hard);
+    p.seed = seed;
+    tb::ArmWorld world(clock, p);
+    clock.advance(0.1);
+    const cv::Mat image = world.camera().grab()->image.clone();
+    cv::Mat ball_only = world.distractor_mask().clone();
+    // The ball's pixels: the disc around its centre (the forearm is 11 px wide either side).
+    cv::Mat disc = cv::Mat::zeros(ball_only.size(), CV_8UC1);
+    cv::circle(disc, world.ball_in_view(), 8, cv::Scalar(255), cv::FILLED);
+    return cv::mean(image, disc & ball_only);
+  };
+  const cv::Scalar c1 = ball_colour(1), c2 = ball_colour(2);
+  EXPECT_GT(cv::norm(c1 - c2), 20.0);
+
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet(tb::ArmWorld::Distractor::hard));
+  double max_radius = 0.0;
+  int starts = 0, joined = 0, crossing = 0, frames = 0;
+  bool arm_moving = false;
+  cv::Point2d last = world.ball_in_view();
+  double last_speed = 0.0;
+  for (int i = 0; i < 3000; ++i) {  // 300 s at 10 Hz; the arm moves 1 s in every 4
+    const bool move = i % 40 < 10;
+    world.arm().command_velocities(move ? vec({0.3 * ((i / 40) % 2 == 0 ? 1 : -1), 0.0, 0.0}) : vec({0.0, 0.0, 0.0}));
+    clock.advance(0.1);
+    const cv::Point2d ball = world.ball_in_view();
+    const double speed = std::hypot(ball.x - last.x, ball.y - last.y) / 0.1;
+    last = ball;
+    if (move && !arm_moving) {
+      ++starts;
+      // The person was still in the frame before, and moves in this one.
+      joined += last_speed < 1e-9 && speed > 20.0;
+    }
+    arm_moving = move;
+    last_speed = speed;
+    max_radius = std::max(max_radius, world.ball_radius());
+    if (i % 10 == 0) {
+      (void)world.camera().grab();
+      ++frames;
+      // The person's forearm lies across the arm: distractor pixels between arm pixels in a row.
+      cv::Mat covered = world.distractor_mask().clone();
+      cv::Mat arm = world.body_mask();
+      cv::Mat grown;
+      cv::dilate(arm, grown, cv::Mat::ones(5, 5, CV_8U));
+      crossing += cv::countNonZero(covered & grown) > 50;
+    }
+  }
+  EXPECT_GE(max_radius, 40.0);
+  EXPECT_LE(max_radius, 64.0);
+  EXPECT_GT(starts, 60);
+  EXPECT_GT(joined, starts / 5);     // about half of the starts (minus those already moving)
+  EXPECT_LT(joined, starts * 9 / 10);
+  EXPECT_GT(crossing, frames / 10);
 }
 
 TEST(ArmWorld, SameSeedSameFramesAndTimeMustAdvance) {

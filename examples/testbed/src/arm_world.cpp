@@ -181,7 +181,8 @@ class ArmWorld::Camera final : public robot::Camera {
 };
 
 ArmWorld::ArmWorld(robot::Clock& clock, const Params& params)
-    : clock_(&clock), params_(params), synced_(clock.now()), rng_(params.seed) {
+    : clock_(&clock), params_(params), synced_(clock.now()), rng_(params.seed),
+      hard_rng_(params.seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL) {
   params_.validate();
   // One replicated column and row beyond the wall, read (with weight 0) by the bilinear view
   // of the bottom-right-most origin.
@@ -205,6 +206,13 @@ ArmWorld::ArmWorld(robot::Clock& clock, const Params& params)
   }
   ball_ = cv::Point2d(400.0, 400.0);
   ball_target_ = ball_;
+  ball_colour_ = kBallColour;
+  ball_radius_ = ball_radius_target_ = kBallRadius;
+  if (params_.distractor == Distractor::hard) {
+    std::uniform_int_distribution<int> channel(20, 235);
+    const int b = channel(hard_rng_), g = channel(hard_rng_), r = channel(hard_rng_);
+    ball_colour_ = cv::Scalar(b, g, r);
+  }
 }
 
 ArmWorld::~ArmWorld() = default;
@@ -231,6 +239,10 @@ void ArmWorld::step_ball(double dt) {
     ball_ = cv::Point2d(2.0 * kMirrorLine - tip.x, tip.y);
     return;
   }
+  if (params_.distractor == Distractor::hard) {
+    step_hard_ball(dt);
+    return;
+  }
   if (params_.distractor != Distractor::random) return;
   if (ball_pause_ > 0.0) {
     ball_pause_ -= dt;
@@ -251,6 +263,54 @@ void ArmWorld::step_ball(double dt) {
     ball_speed_ = speed(rng_);
     ball_pause_ = u01(rng_) < 0.35 ? 0.3 + 1.5 * u01(rng_) : 0.0;
   } else {
+    ball_ += d * (stepped / dist);
+  }
+}
+
+void ArmWorld::pick_hard_move() {
+  std::uniform_real_distribution<double> own_x(270.0, 460.0), across_x(460.0, 680.0), uy(240.0, 490.0),
+      speed(80.0, 220.0), u01(0.0, 1.0), near_radius(40.0, 64.0);
+  const bool across = u01(hard_rng_) < 0.25;
+  ball_target_ = cv::Point2d(across ? across_x(hard_rng_) : own_x(hard_rng_), uy(hard_rng_));
+  ball_speed_ = speed(hard_rng_);
+  ball_radius_target_ = u01(hard_rng_) < 0.2 ? near_radius(hard_rng_) : kBallRadius;
+  // The forearm reaches in from the arm's side of the ball (the shoulder's x), across the arm.
+  reach_side_ = ball_target_.x < kShoulder.x ? 1.0 : -1.0;
+}
+
+void ArmWorld::step_hard_ball(double dt) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const bool arm_moving = arm_joints_->dq.norm() > 0.1;
+  if (arm_moving && !arm_was_moving_) {
+    // The arm starts: one time in two the person starts with it.
+    with_arm_ = u01(hard_rng_) < 0.5;
+    if (with_arm_) {
+      ball_pause_ = 0.0;
+      pick_hard_move();
+    } else if (ball_pause_ > 1e8) {
+      ball_pause_ = 0.3 + 1.5 * u01(hard_rng_);  // resumes on its own, a moment later
+    }
+  } else if (!arm_moving && arm_was_moving_ && with_arm_) {
+    // ... and stops with it, until a later start.
+    with_arm_ = false;
+    ball_pause_ = 1e9;
+  }
+  arm_was_moving_ = arm_moving;
+  if (ball_pause_ > 0.0) {
+    ball_pause_ -= dt;
+    return;
+  }
+  const cv::Point2d d = ball_target_ - ball_;
+  const double dist = std::hypot(d.x, d.y);
+  const double stepped = ball_speed_ * dt;
+  if (dist <= stepped) {
+    ball_ = ball_target_;
+    ball_radius_ = ball_radius_target_;
+    pick_hard_move();
+    ball_pause_ = u01(hard_rng_) < 0.35 ? 0.3 + 1.5 * u01(hard_rng_) : 0.0;
+  } else {
+    // The radius follows the move linearly: it reaches its target with the ball.
+    ball_radius_ += (ball_radius_target_ - ball_radius_) * (stepped / dist);
     ball_ += d * (stepped / dist);
   }
 }
@@ -336,12 +396,15 @@ cv::Mat ArmWorld::render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& a
   if (params_.distractor != Distractor::none) {
     // The person's forearm reaches in from their side: lower left of the ball when it is
     // left of the wall's centre, lower right otherwise.
-    const cv::Point2d elbow_of_person = ball_ + cv::Point2d(ball_.x < kViewCentre.x ? -110.0 : 110.0, 90.0);
+    const cv::Point2d reach = params_.distractor == Distractor::hard
+                                  ? cv::Point2d(170.0 * reach_side_, 120.0)
+                                  : cv::Point2d(ball_.x < kViewCentre.x ? -110.0 : 110.0, 90.0);
+    const cv::Point2d elbow_of_person = ball_ + reach;
     const cv::Point pa = to_px(elbow_of_person - shift), pb = to_px(ball_ - shift);
-    const int radius = static_cast<int>(kBallRadius * kSubPixel);
+    const int radius = static_cast<int>(std::lround(ball_radius_ * kSubPixel));
     cv::line(image, pa, pb, kPersonColour * gain, 22, cv::LINE_8, kShift);
     cv::line(other, pa, pb, cv::Scalar(255), 22, cv::LINE_8, kShift);
-    cv::circle(image, pb, radius, kBallColour * gain, cv::FILLED, cv::LINE_8, kShift);
+    cv::circle(image, pb, radius, ball_colour_ * gain, cv::FILLED, cv::LINE_8, kShift);
     cv::circle(other, pb, radius, cv::Scalar(255), cv::FILLED, cv::LINE_8, kShift);
     body.setTo(0, other);
   }

@@ -35,6 +35,15 @@ namespace sensorimotor::testbed {
 ///   at 80–220 px/s with pauses, or mirrors the hand: ball = hand reflected about the vertical
 ///   line x = 620, so it moves exactly as fast as the hand. It is drawn in front of the
 ///   arm (it passes between the camera and the arm).
+/// - The hard distractor (000 §IV-B's "large blob", a person reacting to the robot) wanders
+///   like the random one, with four differences: the ball's colour is drawn per world (each
+///   BGR channel uniform in [20, 235], from the seed), one move in five brings the ball close
+///   to the camera (its radius grows along the move to 40–64 px, and shrinks back on a later
+///   move), at every start of the arm's motion (|q̇_arm| rising past 0.1 rad/s) the person
+///   starts a move at the same time with probability ½ and then stops when the arm stops
+///   (and waits for the next start, where it joins the arm again or resumes on its own
+///   0.3–1.8 s later), and the person's forearm, about 210 px long, reaches in from
+///   the arm's side of the ball so that it crosses the arm's image region.
 /// Every grab() renders the scene at clock.now() and keeps the ground-truth body mask of that
 /// frame (arm, glove, held stick; minus what the person occludes).
 ///
@@ -50,7 +59,7 @@ namespace sensorimotor::testbed {
 ///   added with saturation; and a global gain 1 + flicker_sigma · N(0, 1) per frame.
 class ArmWorld {
  public:
-  enum class Distractor { none, random, mirroring };
+  enum class Distractor { none, random, mirroring, hard };
   enum class Hand { bare, glove, stick };
 
   struct Params {
@@ -94,6 +103,9 @@ class ArmWorld {
   /// with a distractor; may lie outside the view).
   [[nodiscard]] cv::Point2d ball_in_view();
 
+  /// Radius of the distractor ball, px (16, or 16–64 with the hard distractor).
+  [[nodiscard]] double ball_radius() const { return ball_radius_; }
+
   /// Renders the scene for the given postures at the current time without changing the
   /// world (used to show an "actual" image for a commanded posture). Also returns the mask.
   [[nodiscard]] cv::Mat render_at(const Eigen::VectorXd& head_q, const Eigen::VectorXd& arm_q, cv::Mat* body = nullptr);
@@ -111,6 +123,8 @@ class ArmWorld {
   cv::Mat render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& arm_q, cv::Mat& body, cv::Mat& other,
                  bool camera_effects);
   void step_ball(double dt);
+  void step_hard_ball(double dt);
+  void pick_hard_move();
 
   robot::Clock* clock_;
   Params params_;
@@ -125,6 +139,14 @@ class ArmWorld {
   cv::Point2d ball_target_;
   double ball_speed_ = 0.0;
   double ball_pause_ = 0.0;
+  // The hard distractor: its own generator (the other conditions' paths stay as they were),
+  // the ball's colour and radius (px), the radius at the end of the move, the person's side,
+  // and whether the person moves with the arm.
+  std::mt19937_64 hard_rng_;
+  cv::Scalar ball_colour_;
+  double ball_radius_ = 0.0, ball_radius_target_ = 0.0;
+  double reach_side_ = 1.0;
+  bool arm_was_moving_ = false, with_arm_ = false;
   std::vector<std::int16_t> noise_table_;  // σ Φ⁻¹((i + ½) / 2¹²), rounded, for i < 2¹²
   std::uint64_t frames_ = 0;               // frames grabbed
   cv::Mat frame_, body_mask_, distractor_mask_, blur_kernel_, noise_;
