@@ -348,6 +348,7 @@ int main(int argc, char** argv) {
       {"exp2a_interference", 100, Motion::babbling, -1, true, D::random},
       {"exp2a_interference_hard", 100, Motion::babbling, -1, true, D::hard},
       {"exp2a_mirroring", 100, Motion::babbling, -1, true, D::mirroring},
+      {"exp2a_crowd", 100, Motion::babbling, -1, false, D::crowd},
       {"exp2b_glove", 100, Motion::babbling, -1, true, D::none, H::glove},
       {"exp2b_stick", 100, Motion::babbling, -1, true, D::none, H::stick},
   };

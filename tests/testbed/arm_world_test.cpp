@@ -217,6 +217,43 @@ TEST(ArmWorld, HardBallVariesItsColourComesCloseAndMovesWithTheArm) {
   EXPECT_GT(crossing, frames / 10);
 }
 
+// The crowd walks behind the arm: the arm hides it (the masks never overlap), the people
+// cross the view at walking speeds, and the crowd's motion splits into several regions.
+TEST(ArmWorld, CrowdWalksBehindTheArmAtWalkingSpeeds) {
+  tb::DeterministicClock clock;
+  tb::ArmWorld world(clock, quiet(tb::ArmWorld::Distractor::crowd));
+  int frames_with_people = 0, frames = 0, max_blobs = 0;
+  cv::Mat previous;
+  double max_shift = 0.0;
+  for (int i = 0; i < 600; ++i) {  // 60 s at 10 Hz, the arm still
+    clock.advance(0.1);
+    (void)world.camera().grab();
+    ++frames;
+    const cv::Mat people = world.distractor_mask();
+    EXPECT_EQ(cv::countNonZero(people & world.body_mask()), 0);
+    frames_with_people += cv::countNonZero(people) > 1000;
+    cv::Mat labels;
+    max_blobs = std::max(max_blobs, cv::connectedComponents(people, labels) - 1);
+    if (!previous.empty()) {
+      // No part of the crowd moves more than 2 · 120 px/s · 0.1 s (a swinging foot at most doubles
+      // the walking speed), except where people enter the view at its sides or come out from
+      // behind the arm.
+      cv::Mat moved = people ^ previous, near_arm;
+      cv::dilate(world.body_mask(), near_arm, cv::Mat::ones(51, 51, CV_8U));
+      moved.setTo(0, near_arm);
+      moved.colRange(0, 25).setTo(0);
+      moved.colRange(295, 320).setTo(0);
+      cv::Mat grown;
+      cv::dilate(previous, grown, cv::Mat::ones(11, 51, CV_8U));
+      max_shift = std::max(max_shift, static_cast<double>(cv::countNonZero(moved & ~grown)));
+    }
+    previous = people.clone();
+  }
+  EXPECT_GT(frames_with_people, frames * 3 / 4);
+  EXPECT_GE(max_blobs, 2);
+  EXPECT_EQ(max_shift, 0.0);
+}
+
 TEST(ArmWorld, SameSeedSameFramesAndTimeMustAdvance) {
   auto run = [](std::uint64_t seed) {
     tb::DeterministicClock clock;

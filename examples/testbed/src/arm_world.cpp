@@ -182,7 +182,8 @@ class ArmWorld::Camera final : public robot::Camera {
 
 ArmWorld::ArmWorld(robot::Clock& clock, const Params& params)
     : clock_(&clock), params_(params), synced_(clock.now()), rng_(params.seed),
-      hard_rng_(params.seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL) {
+      hard_rng_(params.seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL),
+      crowd_rng_(params.seed * 0xD6E8FEB86659FD93ULL + 0x94D049BB133111EBULL) {
   params_.validate();
   // One replicated column and row beyond the wall, read (with weight 0) by the bilinear view
   // of the bottom-right-most origin.
@@ -213,6 +214,22 @@ ArmWorld::ArmWorld(robot::Clock& clock, const Params& params)
     const int b = channel(hard_rng_), g = channel(hard_rng_), r = channel(hard_rng_);
     ball_colour_ = cv::Scalar(b, g, r);
   }
+  if (params_.distractor == Distractor::crowd) {
+    std::uniform_int_distribution<int> people(6, 10), channel(20, 235);
+    std::uniform_real_distribution<double> x(0.0, kWallSize.width), feet(470.0, 600.0), speed(30.0, 120.0),
+        scale(0.7, 1.1), u01(0.0, 1.0);
+    crowd_.resize(static_cast<std::size_t>(people(crowd_rng_)));
+    for (Walker& w : crowd_) {
+      w.feet = cv::Point2d(x(crowd_rng_), feet(crowd_rng_));
+      w.speed = speed(crowd_rng_);
+      w.direction = u01(crowd_rng_) < 0.5 ? -1.0 : 1.0;
+      w.scale = scale(crowd_rng_);
+      w.phase = 2.0 * M_PI * u01(crowd_rng_);
+      w.shirt = cv::Scalar(channel(crowd_rng_), channel(crowd_rng_), channel(crowd_rng_));
+      w.trousers = cv::Scalar(channel(crowd_rng_), channel(crowd_rng_), channel(crowd_rng_)) * 0.6;
+      w.skin = kSkinColour * (0.6 + 0.5 * u01(crowd_rng_));
+    }
+  }
 }
 
 ArmWorld::~ArmWorld() = default;
@@ -241,6 +258,10 @@ void ArmWorld::step_ball(double dt) {
   }
   if (params_.distractor == Distractor::hard) {
     step_hard_ball(dt);
+    return;
+  }
+  if (params_.distractor == Distractor::crowd) {
+    step_crowd(dt);
     return;
   }
   if (params_.distractor != Distractor::random) return;
@@ -315,6 +336,45 @@ void ArmWorld::step_hard_ball(double dt) {
   }
 }
 
+void ArmWorld::step_crowd(double dt) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  constexpr double kMargin = 80.0;  // beyond the wall's side, where a walker turns into the next
+  for (Walker& w : crowd_) {
+    if (w.pause > 0.0) {
+      w.pause -= dt;
+      continue;
+    }
+    if (u01(crowd_rng_) < dt / 8.0) w.pause = 0.5 + 2.5 * u01(crowd_rng_);
+    w.feet.x += w.direction * w.speed * dt;
+    w.phase += w.speed * dt / (40.0 * w.scale);  // a stride of 2π · 40 px at scale 1
+    if (w.feet.x < -kMargin) w.feet.x += kWallSize.width + 2 * kMargin;
+    if (w.feet.x > kWallSize.width + kMargin) w.feet.x -= kWallSize.width + 2 * kMargin;
+  }
+}
+
+void ArmWorld::draw_crowd(cv::Mat& image, cv::Mat& other, cv::Point2d shift, double gain) const {
+  for (const Walker& w : crowd_) {
+    const double s = w.scale;
+    const cv::Point2d hip = w.feet + cv::Point2d(0.0, -90.0 * s), neck = hip + cv::Point2d(0.0, -100.0 * s);
+    const cv::Point2d head = neck + cv::Point2d(0.0, -22.0 * s);
+    const double swing = 0.45 * std::sin(w.phase);
+    const auto limb = [&](cv::Point2d a, cv::Point2d b, int width, const cv::Scalar& colour) {
+      cv::line(image, to_px(a - shift), to_px(b - shift), colour * gain, width, cv::LINE_8, kShift);
+      cv::line(other, to_px(a - shift), to_px(b - shift), cv::Scalar(255), width, cv::LINE_8, kShift);
+    };
+    const int leg = std::max(1, static_cast<int>(std::lround(16 * s)));
+    limb(hip, along(hip, M_PI + swing, 92.0 * s), leg, w.trousers);
+    limb(hip, along(hip, M_PI - swing, 92.0 * s), leg, w.trousers);
+    const cv::Point centre = to_px(0.5 * (hip + neck) - shift);
+    const cv::Size axes(static_cast<int>(std::lround(26.0 * s * kSubPixel)), static_cast<int>(std::lround(58.0 * s * kSubPixel)));
+    cv::ellipse(image, centre, axes, 0.0, 0.0, 360.0, w.shirt * gain, cv::FILLED, cv::LINE_8, kShift);
+    cv::ellipse(other, centre, axes, 0.0, 0.0, 360.0, cv::Scalar(255), cv::FILLED, cv::LINE_8, kShift);
+    const int r = static_cast<int>(std::lround(16.0 * s * kSubPixel));
+    cv::circle(image, to_px(head - shift), r, w.skin * gain, cv::FILLED, cv::LINE_8, kShift);
+    cv::circle(other, to_px(head - shift), r, cv::Scalar(255), cv::FILLED, cv::LINE_8, kShift);
+  }
+}
+
 cv::Point2d ArmWorld::hand_in_view() {
   sync();
   const cv::Point2d tip = arm_points(arm_joints_->q).tip;
@@ -374,6 +434,9 @@ cv::Mat ArmWorld::render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& a
   other.create(kViewSize, CV_8UC1);
   other.setTo(0);
 
+  // The crowd walks behind the arm.
+  if (params_.distractor == Distractor::crowd) draw_crowd(image, other, shift, gain);
+
   // The arm, drawn link by link into the image and the body mask.
   const ArmPoints p = arm_points(arm_q);
   auto link = [&](cv::Point2d a, cv::Point2d b, int width, const cv::Scalar& colour) {
@@ -393,7 +456,8 @@ cv::Mat ArmWorld::render(const Eigen::VectorXd& head_q, const Eigen::VectorXd& a
 
   // The person's forearm (reaching from the lower right to the ball), then the ball; both in
   // front of the arm.
-  if (params_.distractor != Distractor::none) {
+  if (params_.distractor == Distractor::crowd) other.setTo(0, body);  // what the arm hides
+  if (params_.distractor != Distractor::none && params_.distractor != Distractor::crowd) {
     // The person's forearm reaches in from their side: lower left of the ball when it is
     // left of the wall's centre, lower right otherwise.
     const cv::Point2d reach = params_.distractor == Distractor::hard

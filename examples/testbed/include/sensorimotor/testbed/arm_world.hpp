@@ -44,6 +44,15 @@ namespace sensorimotor::testbed {
 ///   (and waits for the next start, where it joins the arm again or resumes on its own
 ///   0.3–1.8 s later), and the person's forearm, about 210 px long, reaches in from
 ///   the arm's side of the ball so that it crosses the arm's image region.
+/// - The crowd (a robot in a hallway): 6–10 people (the number drawn from the seed) walk
+///   independently behind the arm, along the wall's x at 30–120 px/s either way, each at a
+///   scale s ∈ [0.7, 1.1] (its depth): a torso (an ellipse of 26 s × 58 s px semi-axes, a
+///   shirt colour of its own), a head (radius 16 s px, skin-like) and two legs of 92 s px
+///   swinging ±0.45 rad at the pace of the walk; the rows
+///   of their feet lie between y = 470 and 600 (people at several depths cross the view and
+///   the arm's workspace). Each stops now and then (on average every 8 s, for 0.5–3 s) and
+///   leaves the wall at one side to come back at the other. They are drawn behind the arm,
+///   and distractor_mask() holds what of them is visible.
 /// Every grab() renders the scene at clock.now() and keeps the ground-truth body mask of that
 /// frame (arm, glove, held stick; minus what the person occludes).
 ///
@@ -59,7 +68,7 @@ namespace sensorimotor::testbed {
 ///   added with saturation; and a global gain 1 + flicker_sigma · N(0, 1) per frame.
 class ArmWorld {
  public:
-  enum class Distractor { none, random, mirroring, hard };
+  enum class Distractor { none, random, mirroring, hard, crowd };
   enum class Hand { bare, glove, stick };
 
   struct Params {
@@ -125,6 +134,8 @@ class ArmWorld {
   void step_ball(double dt);
   void step_hard_ball(double dt);
   void pick_hard_move();
+  void step_crowd(double dt);
+  void draw_crowd(cv::Mat& image, cv::Mat& other, cv::Point2d shift, double gain) const;
 
   robot::Clock* clock_;
   Params params_;
@@ -147,6 +158,14 @@ class ArmWorld {
   double ball_radius_ = 0.0, ball_radius_target_ = 0.0;
   double reach_side_ = 1.0;
   bool arm_was_moving_ = false, with_arm_ = false;
+  // The crowd: one walker per person, positions in wall px (the feet's midpoint).
+  struct Walker {
+    cv::Point2d feet;
+    double speed = 0.0, direction = 1.0, scale = 1.0, pause = 0.0, phase = 0.0;
+    cv::Scalar shirt, trousers, skin;
+  };
+  std::vector<Walker> crowd_;
+  std::mt19937_64 crowd_rng_;
   std::vector<std::int16_t> noise_table_;  // σ Φ⁻¹((i + ½) / 2¹²), rounded, for i < 2¹²
   std::uint64_t frames_ = 0;               // frames grabbed
   cv::Mat frame_, body_mask_, distractor_mask_, blur_kernel_, noise_;
