@@ -5,5 +5,6 @@
 
 #include <sensorimotor/body/body_definition.hpp>
 #include <sensorimotor/body/body_explorer.hpp>
+#include <sensorimotor/body/fast_motion.hpp>
 #include <sensorimotor/body/motor_pattern.hpp>
 #include <sensorimotor/body/view_shift_estimator.hpp>

@@ -34,6 +34,8 @@ void BodyDefinition::Params::validate() const {
   check::at_least(min_blob_pixels, 1, f, "min_blob_pixels");
   check::in_range(max_blob_error, 0.0, 1.0, f, "max_blob_error");
   check::non_negative(border_margin, f, "border_margin");
+  if (cut_band < 0 || cut_band > 100) check::fail(f, "cut_band", "must be in [0, 100]", std::to_string(cut_band));
+  check::finite(cut_difference, f, "cut_difference");
   if (use_regions && saliency.max_regions < 1) {
     check::fail(f, "saliency.max_regions", "must be >= 1 when use_regions is set", std::to_string(saliency.max_regions));
   }
@@ -207,6 +209,7 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
   const Candidate* best = nullptr;
   double best_c = -2.0, best_speed = 0.0;
   cv::Point2d best_point;
+  cv::Rect best_box;
   for (const int i : candidates_) {
     const Candidate& c = pool_[static_cast<std::size_t>(i)];
     const std::optional<double> value = c.pearson.value();
@@ -216,6 +219,7 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
       if (r == s.regions.end() || !r->fresh) continue;
       best_point = r->position;
       best_speed = r->speed;
+      best_box = r->bbox;
     } else {
       if (!s.valid) continue;
       best_point = s.position;
@@ -231,6 +235,15 @@ void BodyDefinition::sample(const cv::Mat& frame, double stamp, const Eigen::Vec
 
   if (best_c < params_.threshold || v_a < params_.min_arm_speed || moved_at_rest(*best)) return;
   if (last_record_ && stamp - *last_record_ < params_.min_record_interval) return;
+  // The cut point: the centre of the region's fast-moving part (its box grown by one cell).
+  if (params_.use_regions && params_.cut_band > 0 && best_box.area() > 0) {
+    constexpr int kGrow = 8;
+    const cv::Rect roi(best_box.x - kGrow, best_box.y - kGrow, best_box.width + 2 * kGrow, best_box.height + 2 * kGrow);
+    const std::optional<cv::Point2d> fast =
+        fast_motion_centre(saliency_.difference(), roi, params_.cut_difference, params_.cut_band, fast_scratch_);
+    if (fast) best_point = *fast;
+    last_.point = best_point;
+  }
   const double m = params_.border_margin;  // the log-polar cut needs the point's surroundings in view
   if (!(best_point.x >= m && best_point.y >= m && best_point.x < frame.cols - m && best_point.y < frame.rows - m)) return;
   store(frame, stamp, q_h, q_a, best_point, best_speed, v_a, best_c);

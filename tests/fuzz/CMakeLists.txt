@@ -45,6 +45,7 @@ sensorimotor_add_fuzzer(task_solver SOURCE task_solver.cpp LIBS sensorimotor::se
 sensorimotor_add_fuzzer(view_controller SOURCE view_controller.cpp LIBS sensorimotor::servo)
 sensorimotor_add_fuzzer(view_shift_estimator SOURCE view_shift_estimator.cpp LIBS sensorimotor::body)
 sensorimotor_add_fuzzer(body_definition SOURCE body_definition.cpp LIBS sensorimotor::body)
+sensorimotor_add_fuzzer(fast_motion SOURCE fast_motion.cpp LIBS sensorimotor::body)
 sensorimotor_add_fuzzer(motor_pattern SOURCE motor_pattern.cpp LIBS sensorimotor::body)
 sensorimotor_add_fuzzer(background_model SOURCE background_model.cpp LIBS sensorimotor::segmentation)
 sensorimotor_add_fuzzer(color_gmm SOURCE color_gmm.cpp LIBS sensorimotor::segmentation)

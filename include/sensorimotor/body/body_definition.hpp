@@ -2,6 +2,7 @@
 /// \file
 /// The body-definition step of 000 §III-D: visuomotor correlation decides what to remember.
 
+#include <sensorimotor/body/fast_motion.hpp>
 #include <sensorimotor/body/view_shift_estimator.hpp>
 #include <sensorimotor/correlation/sliding_pearson.hpp>
 #include <sensorimotor/logpolar/log_polar_segmenter.hpp>
@@ -24,7 +25,7 @@ struct BodyObservation {
   double arm_speed = 0.0;             ///< V_a = |q̇_a| at the last sample, q units/s (eq. 8)
   std::optional<double> correlation;  ///< C(t) of the best candidate at the last sample (eq. 12)
   std::optional<int> region_id;       ///< its moving region (Params::use_regions)
-  cv::Point2d point;                  ///< its salient point X_s, px
+  cv::Point2d point;                  ///< its salient point X_s, px (the cut point, see Params::cut_band)
   bool stored = false;                ///< a record joined the memory with this frame
   DeepMat blob_mask;                  ///< when stored: the blob, CV_8UC1 of the frame's size (255 inside); else empty
   OpponentChannel blob_channel = OpponentChannel::I;  ///< when stored: the channel that cut it
@@ -54,6 +55,13 @@ struct BodyObservation {
 /// - Stillness agreement: the body does not move while the arm rests. A candidate that moved
 ///   faster than rest_image_speed during a sample of its window whose V_a was at most
 ///   rest_arm_speed is not stored (something else that moves at times with the arm).
+/// - Cut point (cut_band): the blob is cut, and the record's X_s taken, not at the region's
+///   centre of mass but at the centre of its fast-moving part (fast_motion_centre(): the
+///   pixels of the region's box, grown by 8 px, whose I_f exceeds cut_difference, opened by a
+///   square of side 2 · cut_band + 1), when at least 20 such pixels are left. A region that
+///   merges the arm with a person next to it (walking behind it, or uncovered by it) has its
+///   centre of mass between the two, often on the person; the arm's edges move 5–15 px a
+///   frame, the person's 1–4 px, so the fast part lies on the arm.
 /// - Blob check: a blob with fewer than min_blob_pixels pixels or a normalised log-polar
 ///   error above max_blob_error is not stored (the blob perception failed, e.g. a point on
 ///   the border of a thin link or at the edge of the view). A point closer than
@@ -93,6 +101,8 @@ class BodyDefinition {
     int min_blob_pixels = 40;          ///< smallest blob stored, px (>= 1)
     double max_blob_error = 0.10;      ///< largest normalised log-polar error stored, [0, 1]
     double border_margin = 20.0;       ///< no record for a point closer than this to the frame's edge, px (>= 0)
+    int cut_band = 4;                  ///< b of the cut point's opening, px, in [0, 100] (0: the region's centre of mass)
+    double cut_difference = 20.0;      ///< I_f above which a pixel moves for the cut point, grey levels (finite)
     bool learn_view_shift = true;      ///< feed view_shift() at every sample
     ViewShiftEstimator::Params view_shift;  ///< its parameters (head_joints from memory)
     /// \throws InvalidArgument naming the offending field.
@@ -167,6 +177,7 @@ class BodyDefinition {
   std::vector<int> free_;           // pool indices not in use
   VisuomotorRecord record_;         // the record being stored
   cv::Mat blob_mask_;               // behind last_.blob_mask
+  FastMotionScratch fast_scratch_;  // the cut point's buffers
   std::optional<double> last_sample_;
   std::optional<double> last_record_;
   Eigen::VectorXd q_h_sample_, q_a_sample_;
