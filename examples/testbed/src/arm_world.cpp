@@ -265,15 +265,7 @@ void ArmWorld::step_ball(double dt) {
     return;
   }
   if (params_.distractor != Distractor::random) return;
-  if (ball_pause_ > 0.0) {
-    ball_pause_ -= dt;
-    return;
-  }
-  const cv::Point2d d = ball_target_ - ball_;
-  const double dist = std::hypot(d.x, d.y);
-  const double stepped = ball_speed_ * dt;
-  if (dist <= stepped) {
-    ball_ = ball_target_;
+  if (move_ball(dt)) {
     // The person, standing to the left of the arm, picks a new point on their side of the
     // view, or (one time in four) across the arm's workspace, a speed like the arm's, and
     // sometimes pauses.
@@ -283,9 +275,26 @@ void ArmWorld::step_ball(double dt) {
     ball_target_ = cv::Point2d(across ? across_x(rng_) : own_x(rng_), uy(rng_));
     ball_speed_ = speed(rng_);
     ball_pause_ = u01(rng_) < 0.35 ? 0.3 + 1.5 * u01(rng_) : 0.0;
-  } else {
-    ball_ += d * (stepped / dist);
   }
+}
+
+bool ArmWorld::move_ball(double dt) {
+  if (ball_pause_ > 0.0) {
+    ball_pause_ -= dt;
+    return false;
+  }
+  const cv::Point2d d = ball_target_ - ball_;
+  const double dist = std::hypot(d.x, d.y);
+  const double stepped = ball_speed_ * dt;
+  if (dist <= stepped) {
+    ball_ = ball_target_;
+    ball_radius_ = ball_radius_target_;
+    return true;
+  }
+  // The radius follows the move linearly: it reaches its target with the ball.
+  ball_radius_ += (ball_radius_target_ - ball_radius_) * (stepped / dist);
+  ball_ += d * (stepped / dist);
+  return false;
 }
 
 void ArmWorld::pick_hard_move() {
@@ -317,22 +326,9 @@ void ArmWorld::step_hard_ball(double dt) {
     ball_pause_ = 1e9;
   }
   arm_was_moving_ = arm_moving;
-  if (ball_pause_ > 0.0) {
-    ball_pause_ -= dt;
-    return;
-  }
-  const cv::Point2d d = ball_target_ - ball_;
-  const double dist = std::hypot(d.x, d.y);
-  const double stepped = ball_speed_ * dt;
-  if (dist <= stepped) {
-    ball_ = ball_target_;
-    ball_radius_ = ball_radius_target_;
+  if (move_ball(dt)) {
     pick_hard_move();
     ball_pause_ = u01(hard_rng_) < 0.35 ? 0.3 + 1.5 * u01(hard_rng_) : 0.0;
-  } else {
-    // The radius follows the move linearly: it reaches its target with the ball.
-    ball_radius_ += (ball_radius_target_ - ball_radius_) * (stepped / dist);
-    ball_ += d * (stepped / dist);
   }
 }
 

@@ -133,6 +133,7 @@ class ArmWorld {
                  bool camera_effects);
   void step_ball(double dt);
   void step_hard_ball(double dt);
+  bool move_ball(double dt);  // toward the target after any pause; true on arrival
   void pick_hard_move();
   void step_crowd(double dt);
   void draw_crowd(cv::Mat& image, cv::Mat& other, cv::Point2d shift, double gain) const;
