@@ -25,7 +25,7 @@ struct BodyObservation {
   double arm_speed = 0.0;             ///< V_a = |q̇_a| at the last sample, q units/s (eq. 8)
   std::optional<double> correlation;  ///< C(t) of the best candidate at the last sample (eq. 12)
   std::optional<int> region_id;       ///< its moving region (Params::use_regions)
-  cv::Point2d point;                  ///< its salient point X_s, px (the cut point, see Params::cut_band)
+  cv::Point2d point;                  ///< its salient point X_s, px (the cut point, Params::cut_band, once a record was tried)
   bool stored = false;                ///< a record joined the memory with this frame
   DeepMat blob_mask;                  ///< when stored: the blob, CV_8UC1 of the frame's size (255 inside); else empty
   OpponentChannel blob_channel = OpponentChannel::I;  ///< when stored: the channel that cut it
