@@ -39,7 +39,6 @@ struct FastMotionScratch {
 inline std::optional<cv::Point2d> fast_motion_centre(const cv::Mat& difference, cv::Rect roi, double threshold, int band,
                                                      FastMotionScratch& scratch, int min_pixels = 20) {
   constexpr const char* f = "fast_motion_centre";
-  check::image_not_empty(difference, f, "difference");
   check::image_type(difference, CV_8UC1, f, "difference");
   if (band < 1 || band > 100) check::fail(f, "band", "must be in [1, 100]", std::to_string(band));
   check::finite(threshold, f, "threshold");
