@@ -45,9 +45,13 @@ TEST(FastMotionCentre, EqualsOpenCvsOpeningAndMoments) {
       }
     }
     const cv::Rect roi(coord(rng), coord(rng), size(rng) * 4, size(rng) * 3);
-    const int band = 1 + trial % 5;
-    const auto ours = sm::fast_motion_centre(difference, roi, 20.0, band, scratch);
-    const auto theirs = reference(difference, roi, 20.0, band, 20);
+    // Mostly the bands BodyDefinition uses; one trial in seven a band up to 45 px, wider than
+    // many of the boxes; thresholds between levels and outside [0, 255] now and then.
+    const int band = trial % 7 == 0 ? 6 + trial % 40 : 1 + trial % 5;
+    constexpr double kThresholds[] = {20.0, 20.0, 19.5, 0.0, -3.0, 254.5, 300.0};
+    const double threshold = kThresholds[(trial / 3) % 7];
+    const auto ours = sm::fast_motion_centre(difference, roi, threshold, band, scratch);
+    const auto theirs = reference(difference, roi, threshold, band, 20);
     ASSERT_EQ(ours.has_value(), theirs.has_value()) << "trial " << trial;
     if (!ours) {
       ++empty;

@@ -7,17 +7,53 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 namespace sensorimotor {
 
-/// Buffers of fast_motion_centre(), reused from call to call (frame-sized once created).
+/// Buffers of fast_motion_centre(), reused from call to call.
 struct FastMotionScratch {
-  cv::Mat mask, eroded;  // CV_8UC1, 0/1
-  cv::Mat sum;           // CV_32SC1, (rows + 1) × (cols + 1) box sums
+  std::vector<std::uint8_t> padded;  // (h + 2b) × (w + 2b) bytes, 0/1: the crop with its border
+  std::vector<std::uint8_t> eroded;  // h × w bytes, 0/1
 };
+
+namespace detail {
+
+/// out[i] = op(v[i], …, v[i + width − 1]) for i < n, op = min or max (an erosion or dilation
+/// of a 0/1 run), by doubling: v is overwritten with op over spans of 1, 2, 4, … ≤ width, then
+/// two spans that overlap cover each window. `stride` steps from one element to the next
+/// (1 along a row; a row's pitch down a column: one call then filters whole rows). v holds
+/// n + width − 1 elements; out may be v.
+template <bool Max>
+inline void window_filter(std::uint8_t* v, std::ptrdiff_t stride, std::ptrdiff_t lanes, int n, int width, std::uint8_t* out) {
+  const auto op = [](std::uint8_t a, std::uint8_t b) { return Max ? std::max(a, b) : std::min(a, b); };
+  // a[k] = op(a[k], b[k]) for k < count; a and b distinct or b ahead of a.
+  const auto pass = [&op](std::uint8_t* a, const std::uint8_t* b, std::ptrdiff_t count, std::uint8_t* o) {
+    for (std::ptrdiff_t k = 0; k < count; ++k) o[k] = op(a[k], b[k]);
+  };
+  const int len = n + width - 1;
+  int span = 1;
+  for (; 2 * span <= width; span *= 2) {
+    if (stride == 1) {
+      pass(v, v + span, len - span, v);
+    } else {
+      for (int i = 0; i + span < len; ++i) pass(v + i * stride, v + (i + span) * stride, lanes, v + i * stride);
+    }
+  }
+  const int rest = width - span;
+  if (stride == 1) {
+    pass(v, v + rest, n, out);
+  } else {
+    for (int i = 0; i < n; ++i) pass(v + i * stride, v + (i + rest) * stride, lanes, out + i * stride);
+  }
+}
+
+}  // namespace detail
 
 /// The centre of mass of the fast-moving pixels of `roi` (beyond 000 §III-A).
 ///
@@ -35,7 +71,8 @@ struct FastMotionScratch {
 /// image).
 /// \throws InvalidArgument on an empty or non-CV_8UC1 `difference`, a band outside [1, 100],
 /// a non-finite threshold or min_pixels < 1.
-/// Allocates nothing once `scratch` has held a difference image of this size.
+/// Cost: O(log b) byte operations a pixel of the crop (separable min and max filters).
+/// Allocates nothing once `scratch` has held a difference image of this size and band.
 inline std::optional<cv::Point2d> fast_motion_centre(const cv::Mat& difference, cv::Rect roi, double threshold, int band,
                                                      FastMotionScratch& scratch, int min_pixels = 20) {
   constexpr const char* f = "fast_motion_centre";
@@ -49,62 +86,74 @@ inline std::optional<cv::Point2d> fast_motion_centre(const cv::Mat& difference, 
   const long long bottom = std::min<long long>(difference.rows, static_cast<long long>(roi.y) + roi.height);
   if (right <= left || bottom <= top) return std::nullopt;
   const cv::Rect r(static_cast<int>(left), static_cast<int>(top), static_cast<int>(right - left), static_cast<int>(bottom - top));
-  scratch.mask.create(difference.size(), CV_8UC1);
-  scratch.eroded.create(difference.size(), CV_8UC1);
-  scratch.sum.create(difference.rows + 1, difference.cols + 1, CV_32SC1);
-  const int w = r.width, h = r.height;
-  const auto sum_at = [&scratch](int y, int x) -> std::int32_t& { return scratch.sum.ptr<std::int32_t>(y)[x]; };
-  // Box sums of a 0/1 crop (src(y, x) for y < h, x < w) into sum(0..h, 0..w).
-  const auto integrate = [&](const cv::Mat& src) {
-    for (int x = 0; x <= w; ++x) sum_at(0, x) = 0;
+  const int w = r.width, h = r.height, pw = w + 2 * band, ph = h + 2 * band;
+  // Room for the whole image's crop at once: later calls on this image size allocate nothing.
+  scratch.padded.reserve(static_cast<std::size_t>(difference.cols + 2 * band) * static_cast<std::size_t>(difference.rows + 2 * band));
+  scratch.eroded.reserve(static_cast<std::size_t>(difference.cols) * static_cast<std::size_t>(difference.rows));
+  scratch.padded.resize(static_cast<std::size_t>(pw) * static_cast<std::size_t>(ph));
+  scratch.eroded.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  std::uint8_t* pad = scratch.padded.data();
+  std::uint8_t* eroded = scratch.eroded.data();
+  // The crop at (b, b) of the padded buffer, its border `outside` (1 for the erosion, 0 for the
+  // dilation); then the separable filter: down the columns (whole rows at a time), leaving row
+  // y of the result in padded row y, then along each of the first h rows, into `out` (h × w).
+  const auto filter = [&](auto max, std::uint8_t outside, const auto& crop_row, std::uint8_t* out) {
+    constexpr bool kMax = decltype(max)::value;
+    std::fill(pad, pad + static_cast<std::ptrdiff_t>(pw) * band, outside);
     for (int y = 0; y < h; ++y) {
-      const std::uint8_t* s = src.ptr<std::uint8_t>(y);
-      std::int32_t* above = scratch.sum.ptr<std::int32_t>(y);
-      std::int32_t* row = scratch.sum.ptr<std::int32_t>(y + 1);
-      std::int32_t run = 0;
-      row[0] = 0;
+      std::uint8_t* row = pad + static_cast<std::ptrdiff_t>(y + band) * pw;
+      std::fill(row, row + band, outside);
+      crop_row(y, row + band);
+      std::fill(row + band + w, row + pw, outside);
+    }
+    std::fill(pad + static_cast<std::ptrdiff_t>(h + band) * pw, pad + static_cast<std::ptrdiff_t>(ph) * pw, outside);
+    detail::window_filter<kMax>(pad, pw, pw, h, 2 * band + 1, pad);
+    for (int y = 0; y < h; ++y) {
+      std::uint8_t* row = pad + static_cast<std::ptrdiff_t>(y) * pw;
+      detail::window_filter<kMax>(row, 1, 1, w, 2 * band + 1, row);
+      std::copy(row, row + w, out + static_cast<std::ptrdiff_t>(y) * w);
+    }
+  };
+  // d > threshold ⇔ d > ⌊threshold⌋ for whole d; thresholds outside [−1, 255] clamp.
+  const int t = static_cast<int>(std::clamp(std::floor(threshold), -1.0, 255.0));
+  // Erosion: every pixel of the clipped window moves (outside counts as moving).
+  filter(std::false_type{}, 1,
+         [&](int y, std::uint8_t* to) {
+           const std::uint8_t* d = difference.ptr<std::uint8_t>(r.y + y) + r.x;
+           for (int x = 0; x < w; ++x) to[x] = static_cast<std::uint8_t>(d[x] > t ? 1 : 0);
+         },
+         eroded);
+  // Dilation: some pixel of the clipped window survived the erosion (outside counts as still);
+  // the opening O overwrites the eroded bytes.
+  filter(std::true_type{}, 0,
+         [&](int y, std::uint8_t* to) { std::copy(eroded + static_cast<std::ptrdiff_t>(y) * w, eroded + static_cast<std::ptrdiff_t>(y + 1) * w, to); },
+         eroded);
+  // Whole-number sums (exact, so x_c is what summing in double gives).
+  std::int64_t count = 0, sx = 0, sy = 0;
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* o = eroded + static_cast<std::ptrdiff_t>(y) * w;
+    std::int32_t row_count = 0;
+    std::int64_t row_x = 0;
+    if (w <= 46340) {  // Σ x < 2³¹: 32-bit lanes
+      std::int32_t sum = 0;
       for (int x = 0; x < w; ++x) {
-        run += s[x];
-        row[x + 1] = above[x + 1] + run;
+        row_count += o[x];
+        sum += o[x] != 0 ? x : 0;
+      }
+      row_x = sum;
+    } else {
+      for (int x = 0; x < w; ++x) {
+        row_count += o[x];
+        row_x += o[x] != 0 ? x : 0;
       }
     }
-  };
-  // Count of the window of radius b about (y, x), clipped to the crop, and the clipped area.
-  const auto window = [&](int y, int x, int& area) {
-    const int y0 = y - band < 0 ? 0 : y - band, y1 = y + band + 1 > h ? h : y + band + 1;
-    const int x0 = x - band < 0 ? 0 : x - band, x1 = x + band + 1 > w ? w : x + band + 1;
-    area = (y1 - y0) * (x1 - x0);
-    return sum_at(y1, x1) - sum_at(y0, x1) - sum_at(y1, x0) + sum_at(y0, x0);
-  };
-
-  cv::Mat mask = scratch.mask(cv::Rect(0, 0, w, h)), eroded = scratch.eroded(cv::Rect(0, 0, w, h));
-  for (int y = 0; y < h; ++y) {
-    const std::uint8_t* d = difference.ptr<std::uint8_t>(r.y + y) + r.x;
-    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x) m[x] = d[x] > threshold ? 1 : 0;
-  }
-  integrate(mask);  // erosion: every pixel of the clipped window moves
-  for (int y = 0; y < h; ++y) {
-    std::uint8_t* e = eroded.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x) {
-      int area = 0;
-      e[x] = window(y, x, area) == area ? 1 : 0;
-    }
-  }
-  integrate(eroded);  // dilation: some pixel of the clipped window survived the erosion
-  double count = 0.0, sx = 0.0, sy = 0.0;
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      int area = 0;
-      if (window(y, x, area) > 0) {
-        count += 1.0;
-        sx += x;
-        sy += y;
-      }
-    }
+    count += row_count;
+    sx += row_x;
+    sy += static_cast<std::int64_t>(row_count) * y;
   }
   if (count < min_pixels) return std::nullopt;
-  return cv::Point2d(r.x + sx / count, r.y + sy / count);
+  return cv::Point2d(r.x + static_cast<double>(sx) / static_cast<double>(count),
+                     r.y + static_cast<double>(sy) / static_cast<double>(count));
 }
 
 }  // namespace sensorimotor
