@@ -26,31 +26,20 @@ namespace detail {
 
 /// out[i] = op(v[i], …, v[i + width − 1]) for i < n, op = min or max (an erosion or dilation
 /// of a 0/1 run), by doubling: v is overwritten with op over spans of 1, 2, 4, … ≤ width, then
-/// two spans that overlap cover each window. `stride` steps from one element to the next
-/// (1 along a row; a row's pitch down a column: one call then filters whole rows). v holds
-/// n + width − 1 elements; out may be v.
+/// two spans that overlap cover each window. An element is `step` contiguous bytes (1: a
+/// row's pixels; a row's pitch: whole rows, i.e. down the columns); each pass is one loop over
+/// contiguous bytes that reads ahead of what it writes. v holds n + width − 1 elements; out
+/// may be v.
 template <bool Max>
-inline void window_filter(std::uint8_t* v, std::ptrdiff_t stride, std::ptrdiff_t lanes, int n, int width, std::uint8_t* out) {
-  const auto op = [](std::uint8_t a, std::uint8_t b) { return Max ? std::max(a, b) : std::min(a, b); };
-  // a[k] = op(a[k], b[k]) for k < count; a and b distinct or b ahead of a.
-  const auto pass = [&op](std::uint8_t* a, const std::uint8_t* b, std::ptrdiff_t count, std::uint8_t* o) {
-    for (std::ptrdiff_t k = 0; k < count; ++k) o[k] = op(a[k], b[k]);
+inline void window_filter(std::uint8_t* v, std::ptrdiff_t step, int n, int width, std::uint8_t* out) {
+  // o[k] = op(a[k], b[k]) for k < count.
+  const auto pass = [](const std::uint8_t* a, const std::uint8_t* b, std::ptrdiff_t count, std::uint8_t* o) {
+    for (std::ptrdiff_t k = 0; k < count; ++k) o[k] = Max ? std::max(a[k], b[k]) : std::min(a[k], b[k]);
   };
   const int len = n + width - 1;
   int span = 1;
-  for (; 2 * span <= width; span *= 2) {
-    if (stride == 1) {
-      pass(v, v + span, len - span, v);
-    } else {
-      for (int i = 0; i + span < len; ++i) pass(v + i * stride, v + (i + span) * stride, lanes, v + i * stride);
-    }
-  }
-  const int rest = width - span;
-  if (stride == 1) {
-    pass(v, v + rest, n, out);
-  } else {
-    for (int i = 0; i < n; ++i) pass(v + i * stride, v + (i + rest) * stride, lanes, out + i * stride);
-  }
+  for (; 2 * span <= width; span *= 2) pass(v, v + span * step, (len - span) * step, v);
+  pass(v, v + (width - span) * step, n * step, out);
 }
 
 }  // namespace detail
@@ -107,10 +96,10 @@ inline std::optional<cv::Point2d> fast_motion_centre(const cv::Mat& difference, 
       std::fill(row + band + w, row + pw, outside);
     }
     std::fill(pad + static_cast<std::ptrdiff_t>(h + band) * pw, pad + static_cast<std::ptrdiff_t>(ph) * pw, outside);
-    detail::window_filter<kMax>(pad, pw, pw, h, 2 * band + 1, pad);
+    detail::window_filter<kMax>(pad, pw, h, 2 * band + 1, pad);
     for (int y = 0; y < h; ++y) {
       std::uint8_t* row = pad + static_cast<std::ptrdiff_t>(y) * pw;
-      detail::window_filter<kMax>(row, 1, 1, w, 2 * band + 1, row);
+      detail::window_filter<kMax>(row, 1, w, 2 * band + 1, row);
       std::copy(row, row + w, out + static_cast<std::ptrdiff_t>(y) * w);
     }
   };
@@ -134,18 +123,17 @@ inline std::optional<cv::Point2d> fast_motion_centre(const cv::Mat& difference, 
     const std::uint8_t* o = eroded + static_cast<std::ptrdiff_t>(y) * w;
     std::int32_t row_count = 0;
     std::int64_t row_x = 0;
-    if (w <= 46340) {  // Σ x < 2³¹: 32-bit lanes
-      std::int32_t sum = 0;
-      for (int x = 0; x < w; ++x) {
-        row_count += o[x];
-        sum += o[x] != 0 ? x : 0;
+    // In chunks of 46 340 px, so that Σ (x − x₀) of a chunk stays below 2³¹: 32-bit lanes.
+    constexpr int kChunk = 46340;
+    for (int x0 = 0; x0 < w; x0 += kChunk) {
+      const int x1 = w - x0 < kChunk ? w : x0 + kChunk;
+      std::int32_t chunk_count = 0, chunk_x = 0;
+      for (int x = x0; x < x1; ++x) {
+        chunk_count += o[x];
+        chunk_x += o[x] != 0 ? x - x0 : 0;
       }
-      row_x = sum;
-    } else {
-      for (int x = 0; x < w; ++x) {
-        row_count += o[x];
-        row_x += o[x] != 0 ? x : 0;
-      }
+      row_count += chunk_count;
+      row_x += chunk_x + static_cast<std::int64_t>(x0) * chunk_count;
     }
     count += row_count;
     sx += row_x;
