@@ -212,7 +212,10 @@ void run_object(long seed, int object_index, std::vector<Example>& train, std::v
   // The hand's colours from three views at other postures and noise draws than the loop's.
   const sm::ColorGmm hand = tb::fit_hand_model(world, background.params().smoothing_sigma);
 
-  sm::SnapshotSegmenter segmenter(background, hand);
+  // The object's outline refined (beyond the paper: the mixed pixels of the blurred camera).
+  sm::SnapshotSegmenter::Params sp;
+  sp.refine_outline = true;
+  sm::SnapshotSegmenter segmenter(background, hand, sp);
   // The arm's image from proprioception (its capsules + 4 px), less the pixels the frame's
   // stereo puts more than 2 cm in front of the arm (the object or the hand).
   const auto arm_mask = [&world](const Eigen::VectorXd& q, cv::Mat& excluded) {

@@ -110,6 +110,120 @@ void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colo
   }
 }
 
+// The buffers and constants of the outline test (SnapshotSegmenter::Params::refine_outline).
+struct OutlineArgs {
+  const cv::Mat* frame = nullptr;       // raw CV_8UC3
+  const cv::Mat* mean = nullptr;        // Ī_u, CV_32FC3
+  const std::vector<float>* taps = nullptr;
+  int radius = 4;                       // r of the colour window
+  double tolerance = 0.35;              // τ
+  float mx = 0, my = 0, a = 0, b = 0, c = 0, inside_q = 0;  // the ellipse test of the E-pass
+  std::uint8_t* label = nullptr;        // w × h each
+  std::uint8_t* rows = nullptr;
+  std::uint8_t* interior = nullptr;
+};
+
+// The smoothed colour at (x, y): smooth_bgr's separable taps, rows first, borders replicated.
+cv::Vec3f smoothed_at(const cv::Mat& bgr, const std::vector<float>& taps, int x, int y) {
+  const int r = static_cast<int>(taps.size()) - 1;
+  float out[3] = {0, 0, 0};
+  for (int k = -r; k <= r; ++k) {
+    const std::uint8_t* row = bgr.ptr<std::uint8_t>(std::clamp(y + k, 0, bgr.rows - 1));
+    float h[3] = {0, 0, 0};
+    for (int j = -r; j <= r; ++j) {
+      const std::uint8_t* px = row + 3 * std::clamp(x + j, 0, bgr.cols - 1);
+      const float w = taps[static_cast<std::size_t>(std::abs(j))];
+      for (int ch = 0; ch < 3; ++ch) h[ch] += w * px[ch];
+    }
+    const float w = taps[static_cast<std::size_t>(std::abs(k))];
+    for (int ch = 0; ch < 3; ++ch) out[ch] += w * h[ch];
+  }
+  return cv::Vec3f(out[0], out[1], out[2]);
+}
+
+// The outline test on `probability` (see the class): refuted pixels get 0; returns the mass
+// removed, in all and inside the ellipse.
+void refine_outline(const OutlineArgs& o, cv::Mat& probability, double& removed, double& removed_inside) {
+  removed = removed_inside = 0.0;
+  const int w = probability.cols, h = probability.rows;
+  const std::size_t ws = static_cast<std::size_t>(w);
+  int x0 = w, x1 = -1, y0 = h, y1 = -1;
+  for (int y = 0; y < h; ++y) {
+    const float* p = probability.ptr<float>(y);
+    std::uint8_t* l = o.label + static_cast<std::size_t>(y) * ws;
+    for (int x = 0; x < w; ++x) {
+      l[x] = p[x] > 0.5f ? 1 : 0;
+      if (l[x] != 0) {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+    }
+  }
+  if (x1 < 0) return;
+  // rows(x, y): L on x − 2 … x + 2 of row y; interior(x, y): rows on y − 2 … y + 2 (beyond
+  // the image: outside L). Outside the label's bounding box both are 0.
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* l = o.label + static_cast<std::size_t>(y) * ws;
+    std::uint8_t* rw = o.rows + static_cast<std::size_t>(y) * ws;
+    for (int x = x0; x <= x1; ++x) {
+      std::uint8_t all = x >= 2 && x + 2 < w ? 1 : 0;
+      for (int j = -2; j <= 2 && all != 0; ++j) all = l[x + j];
+      rw[x] = all;
+    }
+  }
+  for (int y = y0; y <= y1; ++y) {
+    std::uint8_t* in = o.interior + static_cast<std::size_t>(y) * ws;
+    for (int x = x0; x <= x1; ++x) {
+      std::uint8_t all = y - 2 >= y0 && y + 2 <= y1 ? 1 : 0;
+      for (int k = -2; k <= 2 && all != 0; ++k) all = o.rows[static_cast<std::size_t>(y + k) * ws + static_cast<std::size_t>(x)];
+      in[x] = all;
+    }
+  }
+  const int r = o.radius;
+  const double tau2 = o.tolerance * o.tolerance;
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* l = o.label + static_cast<std::size_t>(y) * ws;
+    const std::uint8_t* in = o.interior + static_cast<std::size_t>(y) * ws;
+    float* p = probability.ptr<float>(y);
+    const float* bg = o.mean->ptr<float>(y);
+    for (int x = x0; x <= x1; ++x) {
+      if (l[x] == 0 || in[x] != 0) continue;
+      double sum[3] = {0, 0, 0};
+      int count = 0;
+      for (int yy = std::max(y0, y - r); yy <= std::min(y1, y + r); ++yy) {
+        const std::uint8_t* iy = o.interior + static_cast<std::size_t>(yy) * ws;
+        const std::uint8_t* cy = o.frame->ptr<std::uint8_t>(yy);
+        for (int xx = std::max(x0, x - r); xx <= std::min(x1, x + r); ++xx) {
+          if (iy[xx] == 0) continue;
+          for (int ch = 0; ch < 3; ++ch) sum[ch] += cy[3 * xx + ch];
+          ++count;
+        }
+      }
+      if (count == 0) continue;
+      const cv::Vec3f I = smoothed_at(*o.frame, *o.taps, x, y);
+      double d[3], e[3], dd = 0.0, ed = 0.0;
+      for (int ch = 0; ch < 3; ++ch) {
+        d[ch] = sum[ch] / count - bg[3 * x + ch];
+        e[ch] = I[ch] - bg[3 * x + ch];
+        dd += d[ch] * d[ch];
+        ed += e[ch] * d[ch];
+      }
+      if (dd < 100.0) continue;
+      const double alpha = ed / dd;
+      double rho2 = 0.0;
+      for (int ch = 0; ch < 3; ++ch) rho2 += (e[ch] - alpha * d[ch]) * (e[ch] - alpha * d[ch]);
+      if (!(alpha < 0.5 && rho2 <= tau2 * dd + 100.0)) continue;
+      const float dx = static_cast<float>(x) - o.mx, dy = static_cast<float>(y) - o.my;
+      const float q = std::fma(std::fma(o.a, dx, 2.0f * o.b * dy), dx, o.c * dy * dy);
+      removed += p[x];
+      if (q <= o.inside_q) removed_inside += p[x];
+      p[x] = 0.0f;
+    }
+  }
+}
+
 }  // namespace
 
 void SnapshotSegmenter::Params::validate() const {
@@ -118,6 +232,8 @@ void SnapshotSegmenter::Params::validate() const {
   check::in_range(outlier_density, 1e-6, 1e6, fn, "outlier_density");
   if (!(hand_border >= 0.0 && hand_border < 1.0)) check::fail(fn, "hand_border", "must be in [0, 1)", check::to_text(hand_border));
   check::in_range(hand_border_sigma, 0.5, 100.0, fn, "hand_border_sigma");
+  check::in_range(outline_radius, 2, 16, fn, "outline_radius");
+  check::in_range(outline_tolerance, 0.0, 1.0, fn, "outline_tolerance");
   check::in_range(initial_extent, 0.01, 10.0, fn, "initial_extent");
   check::in_range(track_inflation, 1.0, 10.0, fn, "track_inflation");
   check::in_range(max_iterations, 1, 1000, fn, "max_iterations");
@@ -172,6 +288,12 @@ void SnapshotSegmenter::ensure_buffers() {
   const std::size_t floats = detail::smoothing_scratch_floats(stride, static_cast<int>(taps_.size()) - 1) +
                              static_cast<std::size_t>(stride) + static_cast<std::size_t>(stride) / 4 + 1;
   scratch_.create(1, static_cast<int>(floats), CV_32FC1);
+  if (params_.refine_outline) {
+    const std::size_t pixels = static_cast<std::size_t>(size.area());
+    outline_label_.assign(pixels, 0);
+    outline_rows_.assign(pixels, 0);
+    outline_interior_.assign(pixels, 0);
+  }
 }
 
 cv::Mat SnapshotSegmenter::background_ratio() const {
@@ -415,6 +537,28 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   if (n > 0) {
     detail::run_em_pass(simd_, e);
     if (params_.record_likelihood) out.negative_log_likelihood.push_back(static_cast<double>(n) * log_uniform - e.sum_log);
+    if (params_.refine_outline) {
+      OutlineArgs o;
+      o.frame = &frame;
+      o.mean = &background_.mean();
+      o.taps = &taps_;
+      o.radius = params_.outline_radius;
+      o.tolerance = params_.outline_tolerance;
+      o.mx = e.mx;
+      o.my = e.my;
+      o.a = e.a;
+      o.b = e.b;
+      o.c = e.c;
+      o.inside_q = e.inside_q;
+      o.label = outline_label_.data();
+      o.rows = outline_rows_.data();
+      o.interior = outline_interior_.data();
+      double removed = 0.0, removed_inside = 0.0;
+      cv::Mat probability = out.probability;
+      refine_outline(o, probability, removed, removed_inside);
+      e.s0 = std::max(e.s0 - removed, 0.0);
+      e.inside_mass = std::max(e.inside_mass - removed_inside, 0.0);
+    }
   } else {
     out.probability.setTo(cv::Scalar::all(0));
   }

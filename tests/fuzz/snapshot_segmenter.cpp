@@ -55,7 +55,8 @@ bool params_valid(const SnapshotSegmenter::Params& p) {
          p.hand_border >= 0.0 && p.hand_border < 1.0 && in(p.hand_border_sigma, 0.5, 100.0) && in(p.initial_extent, 0.01, 10.0) &&
          in(p.track_inflation, 1.0, 10.0) && p.max_iterations >= 1 && p.max_iterations <= 1000 && in(p.tolerance, 1e-6, 100.0) &&
          in(p.min_object_mass, 0.0, 1e9) && in(p.min_extent, 0.1, 1e4) && in(p.ellipse_scale, 0.1, 10.0) &&
-         p.window_size.width >= 8 && p.window_size.height >= 8 && p.window_size.width <= 1024 && p.window_size.height <= 1024;
+         p.window_size.width >= 8 && p.window_size.height >= 8 && p.window_size.width <= 1024 && p.window_size.height <= 1024 &&
+         p.outline_radius >= 2 && p.outline_radius <= 16 && in(p.outline_tolerance, 0.0, 1.0);
 }
 
 bool prior_valid(const ObjectPrior& p) {
@@ -127,8 +128,10 @@ void check_result(const SnapshotSegmenter& seg, const Segmentation& r, const cv:
       const bool out = !excluded.empty() && excluded.at<std::uint8_t>(y, x) != 0;
       const double total = static_cast<double>(v[0]) + v[1] + v[2] + v[3];
       fz::require(out ? total == 0.0 : std::abs(total - 1.0) <= 1e-5, "responsibilities sum to 1 (0 where excluded)", fz::text(total));
-      fz::require(std::abs(v[2] - r.probability.at<float>(y, x)) <= 2e-3f, "the object responsibility is the probability image",
-                  fz::text(v[2]) + " vs " + fz::text(r.probability.at<float>(y, x)));
+      const float prob = r.probability.at<float>(y, x);
+      fz::require(std::abs(v[2] - prob) <= 2e-3f || (p.refine_outline && prob == 0.0f && v[2] > 0.5f - 2e-3f),
+                  "the object responsibility is the probability image (or 0 where the outline test refuted a labelled pixel)",
+                  fz::text(v[2]) + " vs " + fz::text(prob));
     }
   }
 }
@@ -191,6 +194,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     p.ellipse_scale = in.number(0.1, 4.0);
     p.window_size = cv::Size(in.count_int(8, 40), in.count_int(8, 40));
     p.record_likelihood = in.boolean();
+    p.refine_outline = in.boolean();
+    p.outline_radius = in.count_int(2, 16);
+    p.outline_tolerance = in.number(0.0, 1.0);
   }
   const bool valid = params_valid(p);
   if (valid) p.max_iterations = std::min(p.max_iterations, 60);

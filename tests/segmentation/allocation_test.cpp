@@ -35,6 +35,7 @@ TEST(Allocation, SegmentAllocatesNothingAfterTheFirstFrame) {
   for (const bool record : {false, true}) {
     sm::SnapshotSegmenter::Params p;
     p.record_likelihood = record;
+    p.refine_outline = record;  // the outline test's buffers too
     sm::SnapshotSegmenter seg(model, sm::test::skin_model(), p);
     sm::Segmentation mine;
     (void)seg.segment(frames[0], disparities[0], excluded);                    // the first frame

@@ -455,6 +455,12 @@ TEST(SnapshotSegmenter, BadInput) {
   SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.hand_border = 1; })), v, "hand_border");
   SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.hand_border_sigma = 0; })), v,
                     "hand_border_sigma");
+  SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.outline_radius = 1; })), v, "outline_radius");
+  SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.outline_radius = 17; })), v, "outline_radius");
+  SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.outline_tolerance = -0.1; })), v,
+                    "outline_tolerance");
+  SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.outline_tolerance = std::nan(""); })), v,
+                    "outline_tolerance");
   SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.initial_extent = std::nan(""); })), v,
                     "initial_extent");
   SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.track_inflation = 0.5; })), v, "track_inflation");

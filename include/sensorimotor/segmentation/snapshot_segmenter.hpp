@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -104,6 +105,21 @@ struct Segmentation {
 ///     p(I_u | Θ_h) = (1 − β) eq. (14) + β |h̄ − Ī_u|⁻¹ (2π σ_m²)⁻¹ exp(−|r_u|² / 2σ_m²),
 /// r_u the residual of I_u − Ī_u off the segment (its nearest point, α clamped to [0, 1]).
 ///
+/// Beyond the paper (Params::refine_outline, off by default): the object's outline. The
+/// optics and the smoothing blend a pixel just outside the object with the object's colour,
+/// I_u ≈ α O + (1 − α) Ī_u with α up to ½; it fits eq. (12) badly and lies inside the object's
+/// Gaussian, so eq. (19) labels it object: a ring 1–2 px wide around every object. After the
+/// final E-step, each pixel u of the label L = {P(Θ_o | I_u, u) > ½} whose 5 × 5 neighbourhood
+/// is not all in L is tested as such a mixed pixel:
+///     O_u = mean raw colour of the interior pixels of L (5 × 5 neighbourhood all in L) within
+///           the (2r + 1)² window of u, r = Params::outline_radius (no test when there is none),
+///     d = O_u − Ī_u,  α = (I_u − Ī_u)·d / |d|²,  ρ = I_u − Ī_u − α d   (I_u the smoothed colour),
+/// and when |d| >= 10 grey levels, α < ½ and |ρ|² <= τ² |d|² + 10², τ = Params::outline_tolerance,
+/// the pixel is nearer the background than the object on the segment between them: its
+/// P(Θ_o | I_u, u) is set to 0 and object_mass and fill lose its share. A pixel whose colour
+/// is off that segment (a texture of the object at its edge) keeps its label. Pixels beyond
+/// the image count as outside L. responsibilities() stays eq. (19) alone.
+///
 /// The background and hand ratios do not depend on the EM's parameters, so they are computed
 /// once per frame, in one vectorised pass fused with the smoothing (the paper's trick for
 /// 30 Hz); each EM iteration is then one vectorised pass over two float planes. Pixels in the
@@ -130,6 +146,15 @@ class SnapshotSegmenter {
     double hand_border = 0.0;
     /// σ_m of the border colours about that segment, grey levels, in [0.5, 100].
     double hand_border_sigma = 4.0;
+    /// Beyond the paper: give the mixed pixels of the object's outline that lie nearer the
+    /// background back to it (see the class). Off by default (eq. 19 alone).
+    bool refine_outline = false;
+    /// r of the (2r + 1)² window in which the outline test averages the object's colour, px,
+    /// in [2, 16].
+    int outline_radius = 4;
+    /// τ of the outline test: how far off the segment Ī_u → O_u a mixed pixel's colour may lie,
+    /// as a fraction of |O_u − Ī_u|, in [0, 1].
+    double outline_tolerance = 0.35;
     /// σ of the initial object Gaussian as a fraction of the image width and height, in [0.01, 10].
     double initial_extent = 0.25;
     /// Start from the previous frame's object (when it was found) instead of the image centre.
@@ -225,6 +250,8 @@ class SnapshotSegmenter {
   Eigen::Vector3d border_mean_ = Eigen::Vector3d::Zero();  // h̄ = Σ_k ω_k Ī_k
   // Per-frame planes (rows of the model's stride): ℓ_b, ℓ_h; scratch rows of the fused pass.
   DeepMat ratios_, scratch_;
+  // Params::refine_outline: L, its rows eroded by 5 px, and its 5 × 5 interior (frame size).
+  std::vector<std::uint8_t> outline_label_, outline_rows_, outline_interior_;
   Segmentation result_;
   bool have_previous_ = false;
   Eigen::Vector2d previous_mean_ = Eigen::Vector2d::Zero();
