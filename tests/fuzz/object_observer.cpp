@@ -263,7 +263,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fz::require(r.reversals >= 0 && r.reversals <= p.max_reversals, "reversals within max_reversals");
   fz::require(std::isfinite(r.placement_error_px) && r.placement_error_px >= 0.0 && std::isfinite(r.placement_size_px) &&
                   r.placement_size_px >= 0.0,
-              "the placement figures are finite and non-negative");
+              "the placement figures are finite and non-negative",
+              fz::text(r.placement_error_px) + " px, size " + fz::text(r.placement_size_px) + " px");
   fz::require(std::isfinite(r.duration_s) && r.duration_s >= 0.0, "the duration is finite and non-negative");
   fz::require(seen.size() == r.snapshots.size(), "the callback sees every snapshot");
   const double cos_step = std::cos(p.snapshot_angle_deg * kPi / 180.0);
