@@ -183,7 +183,9 @@ void ObjectObserver::run(ObservationReport& out, const SnapshotCallback& on_snap
     std::optional<ObjectPrior> prior;
     const bool in_front = h.z() > servo::detail::in_front_tolerance(A_, p);  // as the servo's check
     const Eigen::Vector2d projected = in_front ? Eigen::Vector2d(h.head<2>() / h.z()) : goal.uv;
-    if (need_prior && in_front && projected.allFinite() && projected.cwiseAbs().maxCoeff() <= 1e6) {
+    // A projection beyond 1e6 px (or past double's range) is no estimate of where the object is.
+    const bool projection_usable = in_front && projected.allFinite() && projected.cwiseAbs().maxCoeff() <= 1e6;
+    if (need_prior && projection_usable) {
       prior = ObjectPrior{projected, Eigen::Matrix2d::Identity() * std::pow(0.25 * goal_px, 2)};
     }
     segmenter_->segment(frame_.image, disparity_ ? disparity_image_ : cv::Mat(), arm_mask_ ? excluded_ : cv::Mat(), prior,
@@ -196,7 +198,7 @@ void ObjectObserver::run(ObservationReport& out, const SnapshotCallback& on_snap
     } else {
       ++out.lost_frames;
       need_prior = true;
-      uv = projected;
+      if (projection_usable) uv = projected;  // otherwise the last estimate is kept
     }
 
     // The direction of view, in the object's frame.

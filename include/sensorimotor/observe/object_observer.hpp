@@ -49,7 +49,10 @@ struct ObservationReport {
   std::vector<Snapshot> snapshots;   ///< in the order taken
   std::size_t frames = 0;            ///< camera frames processed
   std::size_t lost_frames = 0;       ///< frames in which the segmenter did not find the object
-  double placement_error_px = 0.0;   ///< |uv − goal| at the end of the placement phase (vision), px
+  /// |uv − goal| at the end of the placement phase, px: uv from the segmentation, or, when the
+  /// object is lost in that frame, the kinematic projection (the last estimate when that is not
+  /// finite or beyond 1e6 px). Always finite.
+  double placement_error_px = 0.0;
   double placement_size_px = 0.0;    ///< the object's image size at the end of the placement phase, px
   int reversals = 0;                 ///< reversals of the fast rotation (joint limit or singularity)
   double duration_s = 0.0;           ///< from the first grab to the end, s
