@@ -203,9 +203,10 @@ void ObjectObserver::run(ObservationReport& out, const SnapshotCallback& on_snap
 
     // The direction of view, in the object's frame.
     const Eigen::Vector3d to_camera = camera_centre_ - p;
-    const bool in_view = to_camera.norm() > 0.0;
+    const double distance = to_camera.stableNorm();  // |c − p| without overflow (a camera 1e289 m away)
+    const bool in_view = distance > 0.0 && std::isfinite(distance);
     const Eigen::Vector3d direction =
-        in_view ? Eigen::Vector3d(base_T_obj.linear().transpose() * to_camera.normalized()) : Eigen::Vector3d::UnitZ();
+        in_view ? Eigen::Vector3d(base_T_obj.linear().transpose() * (to_camera / distance)) : Eigen::Vector3d::UnitZ();
 
     if (!in_front && p.allFinite()) {  // at or behind the camera plane: the servo has no image of it
       out.behind_camera = true;

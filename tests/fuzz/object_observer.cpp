@@ -274,7 +274,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fz::require(snap.window_probability.type() == CV_32FC1 && snap.window_probability.size() == sp.window_size,
                 "a snapshot probability window is CV_32F of window_size");
     fz::require(snap.fill >= p.min_fill && snap.fill <= 1.0 + 1e-6, "a snapshot's fill is in [min_fill, 1]");
-    fz::require(std::abs(snap.view_direction.norm() - 1.0) <= 1e-9, "a view direction is a unit vector");
+    fz::require(std::abs(snap.view_direction.norm() - 1.0) <= 1e-9, "a view direction is a unit vector",
+                fz::text(snap.view_direction.x()) + " " + fz::text(snap.view_direction.y()) + " " + fz::text(snap.view_direction.z()));
     fz::require(snap.view_direction == seen[i], "the callback saw the stored snapshot");
     fz::require(std::isfinite(snap.angles.azimuth) && std::isfinite(snap.angles.elevation) && std::isfinite(snap.angles.rotation),
                 "the view angles are finite");

@@ -1,12 +1,14 @@
 // Regression tests for what the object_observer fuzz target found (docs/fuzzing.md), on a
 // robot that never moves: a camera that hands over the frame the background was learned
-// from (so the segmenter never finds the object), an arm that holds still and a kinematics
-// with one fixed pose. The placement figures are then set by the kinematic projection alone,
-// which the test computes from A and p.
+// from (so the segmenter never finds the object) or that frame with a disc painted in, an arm
+// that holds still and a kinematics with one fixed pose. The placement figures of an unseen
+// object are then set by the kinematic projection alone, and the view direction by the
+// camera centre and p, both computed by the test from A and p.
 #include <sensorimotor/observe.hpp>
 #include <sensorimotor/segmentation.hpp>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -26,9 +28,9 @@ class StillClock final : public robot::Clock {
   double t_ = 0.0;
 };
 
-class BackgroundCamera final : public robot::Camera {
+class StillCamera final : public robot::Camera {
  public:
-  explicit BackgroundCamera(const cv::Mat& image) : image_(image) {}
+  explicit StillCamera(const cv::Mat& image) : image_(image) {}
   bool grab_into(robot::Frame& frame) override {
     image_.copyTo(frame.image);
     frame.stamp = 0.0;
@@ -75,11 +77,15 @@ class FixedKinematics final : public robot::ArmKinematics {
   Eigen::Vector3d p_;
 };
 
-// Runs the placement phase only, with the object at p before a camera A, never seen.
-sm::ObservationReport place_unseen(const sm::servo::Calibration& A, const Eigen::Vector3d& p) {
+// Runs the observer with the object at p before a camera A. The camera shows the background
+// (the object is never seen), or with `seen` a green disc of radius 5 px at the image centre.
+sm::ObservationReport observe(const sm::servo::Calibration& A, const Eigen::Vector3d& p, bool seen = false,
+                              double rotation_time = 0.0) {
   const cv::Size size(24, 16);
   cv::Mat background_frame(size, CV_8UC3);
   cv::randu(background_frame, cv::Scalar::all(60), cv::Scalar::all(200));
+  cv::Mat shown = background_frame.clone();
+  if (seen) cv::circle(shown, cv::Point(12, 8), 5, cv::Scalar(20, 240, 20), cv::FILLED);
   sm::BackgroundModel background;
   background.add(background_frame);
   background.add(background_frame);
@@ -94,13 +100,15 @@ sm::ObservationReport place_unseen(const sm::servo::Calibration& A, const Eigen:
   sm::SnapshotSegmenter segmenter(background, hand, sp);
 
   StillClock clock;
-  BackgroundCamera camera(background_frame);
+  StillCamera camera(shown);
   StillArm arm(3);
   FixedKinematics kinematics(3, p);
   sm::ObjectObserver::Params params;
   params.frame_interval = 0.1;
   params.placement_time = 0.5;
-  params.rotation_time = 0.0;
+  params.rotation_time = rotation_time;
+  params.min_fill = 0.0;
+  params.max_reversals = 1000;
   sm::ObjectObserver observer(camera, arm, kinematics, clock, segmenter, A, params);
   return observer.run();
 }
@@ -116,7 +124,7 @@ TEST(FuzzRegression, PlacementErrorIsFiniteWhenTheProjectionIsBeyondRange) {
   A << 20, 0, 11.5, -2.5e290,  // the camera 1.25e289 m along x: finite, but u = 2.5e290 / s
       0, 20, 7.5, 0,           //
       0, 0, 1, 0;
-  const sm::ObservationReport r = place_unseen(A, Eigen::Vector3d(0.02, 0.02, 1.0));
+  const sm::ObservationReport r = observe(A, Eigen::Vector3d(0.02, 0.02, 1.0));
   ASSERT_EQ(r.frames, 5U);
   EXPECT_EQ(r.lost_frames, 5U);
   EXPECT_TRUE(std::isfinite(r.placement_error_px));
@@ -131,8 +139,25 @@ TEST(FuzzRegression, PlacementErrorOfAnUnseenObjectIsThatOfItsProjection) {
       0, 20, 7.5, 0,    //
       0, 0, 1, 0;
   const Eigen::Vector3d p(0.1, -0.05, 1.0);
-  const sm::ObservationReport r = place_unseen(A, p);
+  const sm::ObservationReport r = observe(A, p);
   EXPECT_EQ(r.lost_frames, r.frames);
   const double du = 20 * p.x() / p.z(), dv = 20 * p.y() / p.z();  // goal (11.5, 7.5) = the principal point
   EXPECT_NEAR(r.placement_error_px, std::hypot(du, dv), 1e-9);
+}
+
+// Finding 70: a camera centre 1.25e289 m away (A's translation column, finite) and an object
+// the segmenter finds: |c − p|² overflowed, normalized() returned 0 and every snapshot's view
+// direction was (0, 0, 0). The direction is (c − p) / |c − p| in the object's frame (here the
+// base frame): (1, 0, 0) to double precision.
+TEST(FuzzRegression, ViewDirectionIsAUnitVectorForACameraFarAway) {
+  sm::servo::Calibration A;
+  A << 20, 0, 11.5, -2.5e290,  //
+      0, 20, 7.5, 0,           //
+      0, 0, 1, 0;
+  const sm::ObservationReport r = observe(A, Eigen::Vector3d(0.02, 0.02, 1.0), true, 0.5);
+  ASSERT_FALSE(r.snapshots.empty());
+  for (const sm::Snapshot& s : r.snapshots) {
+    EXPECT_NEAR(s.view_direction.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(s.view_direction.x(), 1.0, 1e-12);
+  }
 }
