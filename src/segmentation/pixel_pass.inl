@@ -246,6 +246,9 @@ void ratio_pass_dispatch(RatioArgs& a) {
   const bool use_disparity = a.use_disparity;
   const std::uint8_t* excluded = a.excluded;
   const std::size_t P = a.plane_floats;
+  const vf gain = splat(a.gain), gain_inlier = splat(a.gain_inlier), width = splat(static_cast<float>(s.width));
+  const bool gain_sums = a.gain_sums;
+  double gain_num = 0.0, gain_den = 0.0, gain_count = 0.0;
   const Smoother smoother = smoother_for(s.radius);
   smoother.begin(s);
   long long valid = 0;
@@ -291,17 +294,30 @@ void ratio_pass_dispatch(RatioArgs& a) {
     const std::uint8_t* row_excluded = a.row_excluded;
     float* out_b = a.ratio_b + row;
     float* out_h = a.ratio_h + row;
+    vf num = splat(0.0f), den = splat(0.0f), count = splat(0.0f);
+    vf column = iota();
     for (int x = 0; x < s.stride; x += kLanes) {
       const vf B = cv::vx_load(sb + x), G = cv::vx_load(sg + x), R = cv::vx_load(sr + x);
-      // eq. (12): m = |L⁻¹ (I − Ī)|², log ℓ_b = log-normaliser − m / 2.
-      const vf d0 = B - cv::vx_load(bg + kMeanB * P + x);
-      const vf d1 = G - cv::vx_load(bg + kMeanG * P + x);
-      const vf d2 = R - cv::vx_load(bg + kMeanR * P + x);
+      // eq. (12): m = |L⁻¹ (I − g Ī)|², log ℓ_b = log-normaliser − m / 2.
+      const vf Mb = cv::vx_load(bg + kMeanB * P + x), Mg = cv::vx_load(bg + kMeanG * P + x), Mr = cv::vx_load(bg + kMeanR * P + x);
+      const vf d0 = B - gain * Mb;
+      const vf d1 = G - gain * Mg;
+      const vf d2 = R - gain * Mr;
       const vf z0 = cv::vx_load(bg + kL00 * P + x) * d0;
       const vf z1 = cv::v_fma(cv::vx_load(bg + kL10 * P + x), d0, cv::vx_load(bg + kL11 * P + x) * d1);
       const vf z2 = cv::v_fma(cv::vx_load(bg + kL20 * P + x), d0,
                               cv::v_fma(cv::vx_load(bg + kL21 * P + x), d1, cv::vx_load(bg + kL22 * P + x) * d2));
       const vf m = cv::v_fma(z0, z0, cv::v_fma(z1, z1, z2 * z2));
+      if (gain_sums) {
+        vf fits = (m <= gain_inlier) & (column < width);
+        if (excluded != nullptr) {
+          fits = fits & cv::v_reinterpret_as_f32(cv::vx_load_expand_q(row_excluded + x) == cv::vx_setzero_u32());
+        }
+        num = num + cv::v_select(fits, cv::v_fma(B, Mb, cv::v_fma(G, Mg, R * Mr)), splat(0.0f));
+        den = den + cv::v_select(fits, cv::v_fma(Mb, Mb, cv::v_fma(Mg, Mg, Mr * Mr)), splat(0.0f));
+        count = count + cv::v_select(fits, splat(1.0f), splat(0.0f));
+        column = column + splat(static_cast<float>(kLanes));
+      }
       vf log_b = cv::v_fma(m, splat(-0.5f), cv::vx_load(bg + kLogNorm * P + x));
       if (use_disparity) {
         // eq. (13) where both the frame and the model have a disparity (NaN fails every test).
@@ -345,8 +361,16 @@ void ratio_pass_dispatch(RatioArgs& a) {
       cv::v_store(out_h + x, ratio_h);
     }
     for (int x = s.width; x < s.stride; ++x) out_b[x] = -1.0f;  // padding: left out as excluded pixels are
+    if (gain_sums) {
+      gain_num += cv::v_reduce_sum(num);
+      gain_den += cv::v_reduce_sum(den);
+      gain_count += cv::v_reduce_sum(count);
+    }
   }
   a.valid = valid;
+  a.gain_num = gain_num;
+  a.gain_den = gain_den;
+  a.gain_count = gain_count;
 }
 
 // One E-step; Write and Likelihood are compile-time so the common pass (neither) keeps every

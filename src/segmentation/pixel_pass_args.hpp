@@ -65,6 +65,13 @@ struct RatioArgs {
   float border_gain = 0.0f;           // 1 / (2 σ_m²)
   float border_scale = 0.0f;          // β 256³ / (2π σ_m²)
   float border_min_length2 = 1.0f;    // |h̄ − Ī_u|² is taken as at least this (σ_m²)
+  // The lighting gain g (SnapshotSegmenter::Params::track_gain): eq. (12) at the mean g Ī_u;
+  // with gain_sums, the sums of the next estimate over the pixels that fit it (m <= gain_inlier,
+  // not excluded, within the width): Σ I·Ī, Σ Ī·Ī and their count.
+  float gain = 1.0f;
+  bool gain_sums = false;
+  float gain_inlier = 0.0f;
+  double gain_num = 0.0, gain_den = 0.0, gain_count = 0.0;  // out
   float* ratio_b = nullptr;           // plane: ℓ_b, −1 at excluded pixels and past the width
   float* ratio_h = nullptr;           // plane: ℓ_h
   float* row_disparity = nullptr;     // scratch: stride floats

@@ -19,6 +19,9 @@ namespace {
 constexpr double kLogColourVolume = 16.635532333438686;  // log 256³
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinWeight = 1e-6;
+// Params::track_gain: pixels with m_u <= kGainInlier fit eq. (12); g stays in [kMinGain, kMaxGain].
+constexpr float kGainInlier = 16.0f;
+constexpr double kMinGain = 0.5, kMaxGain = 2.0;
 
 void check_weights(const MixtureWeights& w, const char* fn, const char* name) {
   const std::string n(name);
@@ -114,6 +117,7 @@ void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colo
 struct OutlineArgs {
   const cv::Mat* frame = nullptr;       // raw CV_8UC3
   const cv::Mat* mean = nullptr;        // Ī_u, CV_32FC3
+  float gain = 1.0f;                    // g: the background colour is g Ī_u (Params::track_gain)
   const std::vector<float>* taps = nullptr;
   int radius = 4;                       // r of the colour window
   double tolerance = 0.35;              // τ
@@ -205,8 +209,9 @@ void refine_outline(const OutlineArgs& o, cv::Mat& probability, double& removed,
       const cv::Vec3f I = smoothed_at(*o.frame, *o.taps, x, y);
       double d[3], e[3], dd = 0.0, ed = 0.0;
       for (int ch = 0; ch < 3; ++ch) {
-        d[ch] = sum[ch] / count - bg[3 * x + ch];
-        e[ch] = I[ch] - bg[3 * x + ch];
+        const double background = static_cast<double>(o.gain * bg[3 * x + ch]);
+        d[ch] = sum[ch] / count - background;
+        e[ch] = I[ch] - background;
         dd += d[ch] * d[ch];
         ed += e[ch] * d[ch];
       }
@@ -314,7 +319,10 @@ void SnapshotSegmenter::set_simd(detail::SegmentationSimd path) {
   simd_ = path;
 }
 
-void SnapshotSegmenter::reset() { have_previous_ = false; }
+void SnapshotSegmenter::reset() {
+  have_previous_ = false;
+  gain_ = 1.0;
+}
 
 void SnapshotSegmenter::responsibilities(const Segmentation& at, cv::Mat& out) const {
   constexpr const char* fn = "SnapshotSegmenter::responsibilities";
@@ -432,10 +440,17 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
     ra.border_scale = static_cast<float>(params_.hand_border * std::exp(kLogColourVolume) / (2.0 * kPi * sm2));
     ra.border_min_length2 = static_cast<float>(sm2);
   }
+  ra.gain = static_cast<float>(gain_);
+  ra.gain_sums = params_.track_gain;
+  ra.gain_inlier = kGainInlier;
   ra.ratio_b = ratios_.ptr<float>();
   ra.ratio_h = ra.ratio_b + plane;
   detail::run_ratio_pass(simd_, ra);
   const long long n = ra.valid;
+  const double frame_gain = gain_;  // this frame's g (the outline test reads Ī_u at it)
+  if (params_.track_gain && ra.gain_count >= std::max(100.0, 0.05 * static_cast<double>(n)) && ra.gain_den > 0.0) {
+    gain_ = std::clamp(ra.gain_num / ra.gain_den, kMinGain, kMaxGain);
+  }
   const double pixels = static_cast<double>(size.area());
 
   // Start of the object's Gaussian and the weights.
@@ -541,6 +556,7 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
       OutlineArgs o;
       o.frame = &frame;
       o.mean = &background_.mean();
+      o.gain = static_cast<float>(frame_gain);
       o.taps = &taps_;
       o.radius = params_.outline_radius;
       o.tolerance = params_.outline_tolerance;

@@ -3,7 +3,8 @@
 //
 // A background model learned from a few fuzzed frames of a small size (with or without
 // disparity), a hand mixture of fuzzed components, fuzzed Params (weights, outlier density,
-// border, extents, iterations, tolerance, window size, weight estimation, tracking), then a
+// border, extents, iterations, tolerance, window size, weight estimation, tracking, outline
+// test, lighting gain), then a
 // few frames — fuzzed images of the model's size or another size or type — with fuzzed
 // disparity, exclusion masks and priors (NaN, huge, not symmetric, singular). Contract:
 // InvalidArgument exactly for what segment() documents; otherwise a result whose probability
@@ -12,7 +13,8 @@
 // iterations, object mass the sum of the probability image, fill in [0, 1], windows of the
 // window size, found only with at least min_object_mass; responsibilities that sum to 1 at
 // every pixel left in and whose object plane is the probability image; and the caller-owned
-// overload gives the same result as the segmenter's own from the same state.
+// overload gives the same result as the segmenter's own from the same state, and the same
+// lighting gain, in [0.5, 2] (1 without track_gain).
 
 #include "fuzz_support.hpp"
 
@@ -197,6 +199,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     p.refine_outline = in.boolean();
     p.outline_radius = in.count_int(2, 16);
     p.outline_tolerance = in.number(0.0, 1.0);
+    p.track_gain = in.boolean();
   }
   const bool valid = params_valid(p);
   if (valid) p.max_iterations = std::min(p.max_iterations, 60);
@@ -251,6 +254,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                     own.found == r.found && fz::same_pixels(own.probability, r.probability) &&
                     fz::same_pixels(own.window, r.window),
                 "segment(…, out) equals segment() from the same state");
+    fz::require(seg->gain() >= 0.5 && seg->gain() <= 2.0 && (p.track_gain || seg->gain() == 1.0),
+                "the lighting gain is in [0.5, 2] (1 without track_gain)", fz::text(seg->gain()));
+    fz::require(twin.gain() == seg->gain(), "both overloads estimate the same gain");
   }
   return 0;
 }

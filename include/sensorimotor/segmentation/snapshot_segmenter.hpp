@@ -120,6 +120,17 @@ struct Segmentation {
 /// is off that segment (a texture of the object at its edge) keeps its label. Pixels beyond
 /// the image count as outside L. responsibilities() stays eq. (19) alone.
 ///
+/// Beyond the paper (Params::track_gain, off by default): a global lighting gain. The model of
+/// eq. (12) is learned in one light; when the light drifts by a few per cent, a bright
+/// background pixel leaves its Gaussian (4 % of 220 grey levels is 3σ at the default variance
+/// floor) and, inside the object's Gaussian, is labelled object. With track_gain, eq. (12) is
+/// read at the mean g Ī_u (Σ_u unchanged), and after each frame g is re-estimated by least
+/// squares over the pixels that fit it, m_u = |L_u⁻¹ (I_u − g Ī_u)|² <= 16, not excluded:
+///     g ← Σ_u I_u·Ī_u / Σ_u Ī_u·Ī_u   (I_u the smoothed colour),
+/// clamped to [0.5, 2] and kept when fewer than max(100, 5 % of the valid pixels) fit. The
+/// estimate of one frame is used by the next (the light drifts over seconds); it starts at 1
+/// and reset() sets it back to 1.
+///
 /// The background and hand ratios do not depend on the EM's parameters, so they are computed
 /// once per frame, in one vectorised pass fused with the smoothing (the paper's trick for
 /// 30 Hz); each EM iteration is then one vectorised pass over two float planes. Pixels in the
@@ -155,6 +166,9 @@ class SnapshotSegmenter {
     /// τ of the outline test: how far off the segment Ī_u → O_u a mixed pixel's colour may lie,
     /// as a fraction of |O_u − Ī_u|, in [0, 1].
     double outline_tolerance = 0.35;
+    /// Beyond the paper: track a global lighting gain g and read eq. (12) at g Ī_u (see the
+    /// class). Off by default (eq. 12 alone).
+    bool track_gain = false;
     /// σ of the initial object Gaussian as a fraction of the image width and height, in [0.01, 10].
     double initial_extent = 0.25;
     /// Start from the previous frame's object (when it was found) instead of the image centre.
@@ -207,8 +221,13 @@ class SnapshotSegmenter {
   void segment(const cv::Mat& frame, const cv::Mat& disparity, const cv::Mat& excluded,
                const std::optional<ObjectPrior>& prior, Segmentation& out);
 
-  /// Forgets the previous frame: the next frame starts at the image centre.
+  /// Forgets the previous frame: the next frame starts at the image centre (and, with
+  /// Params::track_gain, at the lighting gain 1).
   void reset();
+
+  /// The lighting gain g the next frame's eq. (12) is read at (Params::track_gain; always 1
+  /// without it): 1 after construction and reset(), then each frame's estimate.
+  [[nodiscard]] double gain() const { return gain_; }
 
   /// All four responsibilities P(Θ_x | I_u, u) of eq. (19) for the last frame, at the
   /// parameters of `at` (normally that frame's result): CV_32FC4 (background, hand, object,
@@ -254,6 +273,7 @@ class SnapshotSegmenter {
   std::vector<std::uint8_t> outline_label_, outline_rows_, outline_interior_;
   Segmentation result_;
   bool have_previous_ = false;
+  double gain_ = 1.0;  // Params::track_gain
   Eigen::Vector2d previous_mean_ = Eigen::Vector2d::Zero();
   Eigen::Matrix2d previous_covariance_ = Eigen::Matrix2d::Identity();
   MixtureWeights previous_weights_;
