@@ -1,9 +1,7 @@
 # Runs 04_snapshot_segmentation on the seeds SEEDS (default: its own, 1-5) and checks, on
-# every seed: the Table I recognition rate is at least 0.95 (issue 10), the mean object IoU of
-# the snapshots at least 0.92, and the worst snapshot's IoU at least 0.8; overall, snapshots
-# were taken and our IoU on the peers' frames beats MOG2's and grabCut's. Issue 10 asks for
-# iou_min >= 0.9: not reached on every seed (docs/observe.md, "Example 04 and Table I": a
-# 1-2 px outline ring); 0.8 guards what the loop does now.
+# every seed: the Table I recognition rate is at least 0.95 and the worst snapshot's IoU at
+# least 0.9 (issue 10), the mean object IoU of the snapshots at least 0.92; overall, snapshots
+# were taken and our IoU on the peers' frames beats MOG2's and grabCut's.
 include("${CMAKE_CURRENT_LIST_DIR}/../acceptance.cmake")
 set(args "")
 if(DEFINED SEEDS)
@@ -16,8 +14,8 @@ macro(check_snapshots line name)
   acceptance_number("${line}" iou_min iou)
   acceptance_number("${line}" iou_mean mean)
   acceptance_number("${line}" recognition_rate rate)
-  if(iou LESS 0.8)
-    list(APPEND failures "${name}: iou_min ${iou} < 0.8")
+  if(iou LESS 0.9)
+    list(APPEND failures "${name}: iou_min ${iou} < 0.9")
   endif()
   if(mean LESS 0.92)
     list(APPEND failures "${name}: iou_mean ${mean} < 0.92")

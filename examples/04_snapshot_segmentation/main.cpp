@@ -6,7 +6,9 @@
 //
 // Per seed and object: an ObjectWorld (the seed sets the background texture, the lighting
 // phase and the camera noise) learns a short-term background from 20 frames with the robot
-// hidden and the hand's colour mixture from three views of the hand (testbed::fit_hand_model);
+// hidden and the hand's colour mixture from three views of the hand (testbed::fit_hand_model,
+// leaving out the hand pixels next to the object); the segmenter runs with its outline test
+// and lighting gain (both beyond the paper, docs/segmentation.md);
 // then ObjectObserver (servo method 3) brings the object to the image centre at 40 % of the
 // image height, rotates it in depth and takes a snapshot every 10° of view change when the
 // segmentation's fill is at least 0.85 (training views). The arm then returns to its home
@@ -209,12 +211,16 @@ void run_object(long seed, int object_index, std::vector<Example>& train, std::v
   };
   const sm::BackgroundModel background = learn_background();
 
-  // The hand's colours from three views at other postures and noise draws than the loop's.
-  const sm::ColorGmm hand = tb::fit_hand_model(world, background.params().smoothing_sigma);
+  // The hand's colours from three views at other postures and noise draws than the loop's,
+  // less the hand pixels within 1 px of the object (their smoothed colours blend skin with the
+  // object's, and a component fitted to them took the ball's shaded rim for the hand).
+  const sm::ColorGmm hand = tb::fit_hand_model(world, background.params().smoothing_sigma, 1);
 
-  // The object's outline refined (beyond the paper: the mixed pixels of the blurred camera).
+  // The object's outline refined (beyond the paper: the mixed pixels of the blurred camera),
+  // and the lighting gain tracked (beyond the paper: the light drifts during a run).
   sm::SnapshotSegmenter::Params sp;
   sp.refine_outline = true;
+  sp.track_gain = true;
   sm::SnapshotSegmenter segmenter(background, hand, sp);
   // The arm's image from proprioception (its capsules + 4 px), less the pixels the frame's
   // stereo puts more than 2 cm in front of the arm (the object or the hand).
@@ -233,9 +239,11 @@ void run_object(long seed, int object_index, std::vector<Example>& train, std::v
   bool first = true;
   cv::Mat row;
   int in_row = 0;
+  double object_iou_min = 1.0;
   const auto score = [&](const sm::Snapshot&, const sm::Segmentation& s) {
     const cv::Mat label = s.probability > 0.5f;
     const double v = iou(label, world.last_view().object_mask);
+    object_iou_min = std::min(object_iou_min, v);
     totals.iou_min = std::min(totals.iou_min, v);
     totals.iou_sum += v;
     ++totals.iou_count;
@@ -282,7 +290,7 @@ void run_object(long seed, int object_index, std::vector<Example>& train, std::v
   // Test views: back to the home posture, then at other rates (another path over the view
   // sphere), snapshots at other angles, later frames (other noise draws).
   world.arm().command_positions(world.kinematics().home());
-  sm::SnapshotSegmenter retest(learn_background(), hand);
+  sm::SnapshotSegmenter retest(learn_background(), hand, sp);
   sm::ObjectObserver::Params tp = op;  // the same goal size (0.4)
   tp.fast_rate = 0.15;
   tp.slow_rate = 0.04;
@@ -303,9 +311,9 @@ void run_object(long seed, int object_index, std::vector<Example>& train, std::v
     totals.segment_ms += ms_since(t0);
     ++totals.segment_count;
   }
-  std::printf("object seed=%ld %-6s train_views=%zu test_views=%zu frames=%zu lost=%zu reversals=%d placement_error_px=%.2f\n", seed,
-              tb::object_name(object), training.snapshots.size(), testing.snapshots.size(), training.frames + testing.frames,
-              training.lost_frames + testing.lost_frames, training.reversals, training.placement_error_px);
+  std::printf("object seed=%ld %-6s train_views=%zu test_views=%zu frames=%zu lost=%zu reversals=%d placement_error_px=%.2f iou_min=%.3f\n",
+              seed, tb::object_name(object), training.snapshots.size(), testing.snapshots.size(), training.frames + testing.frames,
+              training.lost_frames + testing.lost_frames, training.reversals, training.placement_error_px, object_iou_min);
 }
 
 }  // namespace

@@ -1,11 +1,14 @@
 // ObjectWorld's proprioceptive arm mask with stereo: the pixels it gives back are the held
-// object's and the hand's in front of the arm (ground-truth masks), never the arm's own.
+// object's and the hand's in front of the arm (ground-truth masks), never the arm's own; and
+// fit_hand_model's object margin.
+#include <sensorimotor/segmentation/smoothing.hpp>
 #include <sensorimotor/testbed.hpp>
 
 #include <sensorimotor_test.hpp>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cstdio>
 
@@ -60,4 +63,49 @@ TEST(ObjectWorld, StereoArmMaskRejectsBadInput) {
                     "disparity");
   SM_EXPECT_INVALID(world.arm_exclusion(q, 4.0, cv::Mat(240, 320, CV_32FC1, cv::Scalar(10)), -0.01, mask), "ObjectWorld::arm_exclusion",
                     "in_front_m");
+}
+
+// fit_hand_model's object margin: the hand pixels next to the object, which the smoothing
+// blends with the object's colours, are left out of the fit. On the ball of seed 5 (whose
+// shaded rim the full model took for the hand) the margin's model gives the ball's pixels a
+// lower hand likelihood and the hand's pixels away from the ball about the same one, on a
+// view the fit did not see.
+TEST(ObjectWorld, HandModelWithAnObjectMarginLeavesOutTheBlends) {
+  tb::DeterministicClock clock;
+  tb::ObjectWorld::Params p;
+  p.seed = 5;
+  p.object = tb::HeldObject::ball;
+  tb::ObjectWorld world(clock, p);
+  const sensorimotor::ColorGmm full = tb::fit_hand_model(world, 1.0);
+  const sensorimotor::ColorGmm margin = tb::fit_hand_model(world, 1.0, 2);
+  tb::ObjectView v;
+  world.render(tb::placed_posture(world, 0.24, 0.2, -0.1, 2.5), 2.5, 77, true, v);
+  cv::Mat smooth, near_object;
+  sensorimotor::smooth_bgr(v.image, 1.0, smooth);
+  cv::dilate(v.object_mask, near_object, cv::Mat::ones(7, 7, CV_8U));  // within 3 px of the ball
+  double object_full = 0.0, object_margin = 0.0, hand_full = 0.0, hand_margin = 0.0;
+  int objects = 0, hands = 0;
+  for (int y = 0; y < smooth.rows; ++y) {
+    for (int x = 0; x < smooth.cols; ++x) {
+      const cv::Vec3f c = smooth.at<cv::Vec3f>(y, x);
+      const Eigen::Vector3d bgr(c[0], c[1], c[2]);
+      if (v.object_mask.at<std::uint8_t>(y, x) != 0) {
+        object_full += full.log_likelihood(bgr);
+        object_margin += margin.log_likelihood(bgr);
+        ++objects;
+      } else if (v.hand_mask.at<std::uint8_t>(y, x) != 0 && near_object.at<std::uint8_t>(y, x) == 0) {
+        hand_full += full.log_likelihood(bgr);
+        hand_margin += margin.log_likelihood(bgr);
+        ++hands;
+      }
+    }
+  }
+  ASSERT_GT(objects, 1000);
+  ASSERT_GT(hands, 500);
+  std::printf("mean log-likelihood: ball %.2f (full) %.2f (margin); hand %.2f %.2f\n", object_full / objects,
+              object_margin / objects, hand_full / hands, hand_margin / hands);
+  EXPECT_LT(object_margin / objects, object_full / objects - 10.0);
+  EXPECT_GT(hand_margin / hands, hand_full / hands - 0.5);
+  SM_EXPECT_INVALID(static_cast<void>(tb::fit_hand_model(world, 1.0, -1)), "fit_hand_model", "object_margin_px");
+  SM_EXPECT_INVALID(static_cast<void>(tb::fit_hand_model(world, 1.0, 65)), "fit_hand_model", "object_margin_px");
 }

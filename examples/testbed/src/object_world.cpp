@@ -692,7 +692,8 @@ Eigen::VectorXd placed_posture(const ObjectWorld& world, double distance, double
   return q;
 }
 
-ColorGmm fit_hand_model(const ObjectWorld& world, double smoothing_sigma) {
+ColorGmm fit_hand_model(const ObjectWorld& world, double smoothing_sigma, int object_margin_px) {
+  check::in_range(object_margin_px, 0, 64, "fit_hand_model", "object_margin_px");
   std::vector<cv::Mat> images, masks;
   const double rates[3][3] = {{0.3, 0.1, 2.0}, {-0.3, 0.2, 3.0}, {0.1, -0.3, 4.0}};
   for (int k = 0; k < 3; ++k) {
@@ -702,7 +703,14 @@ ColorGmm fit_hand_model(const ObjectWorld& world, double smoothing_sigma) {
     cv::Mat smooth;
     smooth_bgr(v.image, smoothing_sigma, smooth);
     images.push_back(smooth);
-    masks.push_back(v.hand_mask);
+    cv::Mat hand = v.hand_mask.clone();
+    if (object_margin_px > 0) {
+      cv::Mat near_object;
+      const int side = 2 * object_margin_px + 1;
+      cv::dilate(v.object_mask, near_object, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(side, side)));
+      hand.setTo(0, near_object);
+    }
+    masks.push_back(hand);
   }
   cv::Mat all, all_masks;
   cv::vconcat(images, all);

@@ -149,7 +149,10 @@ class ObjectWorld {
 /// The hand's colour mixture (eq. 14; 5 components, variance floor 9 grey levels²) fitted on
 /// the hand pixels of three views at other postures and noise draws than any loop frame,
 /// each smoothed with `smoothing_sigma` px as the segmenter smooths its frames: the hand's
-/// shading changes with the posture, which one view does not cover.
-[[nodiscard]] ColorGmm fit_hand_model(const ObjectWorld& world, double smoothing_sigma);
+/// shading changes with the posture, which one view does not cover. With object_margin_px > 0
+/// the hand pixels within that distance of the object (Chebyshev, px) are left out: after
+/// the smoothing they blend skin with the object's colours, and a component fitted to them
+/// takes the object's own edge for the hand.
+[[nodiscard]] ColorGmm fit_hand_model(const ObjectWorld& world, double smoothing_sigma, int object_margin_px = 0);
 
 }  // namespace sensorimotor::testbed
