@@ -4,8 +4,11 @@
 // that holds still and a kinematics with one fixed pose. The placement figures of an unseen
 // object are then set by the kinematic projection alone, and the view direction by the
 // camera centre and p, both computed by the test from A and p.
+#include "../segmentation/scene_support.hpp"
+
 #include <sensorimotor/observe.hpp>
 #include <sensorimotor/segmentation.hpp>
+#include <sensorimotor/testbed/clock.hpp>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -18,15 +21,6 @@ namespace sm = sensorimotor;
 namespace robot = sensorimotor::robot;
 
 namespace {
-
-class StillClock final : public robot::Clock {
- public:
-  [[nodiscard]] double now() const override { return t_; }
-  void sleep_until(double t) override { t_ = std::max(t_, t); }
-
- private:
-  double t_ = 0.0;
-};
 
 class StillCamera final : public robot::Camera {
  public:
@@ -90,16 +84,11 @@ sm::ObservationReport observe(const sm::servo::Calibration& A, const Eigen::Vect
   background.add(background_frame);
   background.add(background_frame);
   background.freeze();
-  sm::ColorGmm::Component skin;
-  skin.weight = 1.0;
-  skin.mean = Eigen::Vector3d(120, 152, 212);
-  skin.covariance = Eigen::Vector3d(80, 80, 80).asDiagonal();
-  const sm::ColorGmm hand(std::vector<sm::ColorGmm::Component>{skin});
   sm::SnapshotSegmenter::Params sp;
   sp.window_size = cv::Size(8, 8);
-  sm::SnapshotSegmenter segmenter(background, hand, sp);
+  sm::SnapshotSegmenter segmenter(background, sm::test::skin_model(), sp);
 
-  StillClock clock;
+  sm::testbed::DeterministicClock clock;
   StillCamera camera(shown);
   StillArm arm(3);
   FixedKinematics kinematics(3, p);
