@@ -1,5 +1,6 @@
 // Fuzz target: sensorimotor::topomap — ssd, TopologicalMap::add_node / add_link, plan, localize
-// and ValleyDetector (topomap/*.hpp) on fuzzed images, ids, words and SSD streams.
+// and ValleyDetector (topomap/*.hpp) on fuzzed images, ids, words and SSD streams. A map
+// asked for up to 5000² px checks the constructor; the rest runs on maps of at most 256² px.
 //
 // Contract: InvalidArgument naming the called function, or: ssd in [0, 1], symmetric, 0 on
 // equal images, mean-removed <= plain; the map's links join existing, different nodes, with at
@@ -27,6 +28,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const cv::Size asked = in.chance(12) ? cv::Size(in.count_int(0, 5000), in.integer(0, 5000)) : image_size;
   if (!fz::attempt([&] { map.emplace(asked); }, {"TopologicalMap"})) return 0;
 
+  // A map of up to 5000² px is there for the constructor's checks: twelve nodes of that size
+  // and localize() over them took 3.5 s an input under ASan (finding 71), one node 1.8 s, and
+  // the code they run is the small maps'.
+  if (map->image_size().area() > 256 * 256) return 0;
   const int nodes = in.integer(0, 12);
   for (int i = 0; i < nodes; ++i) {
     const int type = in.image_type(CV_8UC1);
