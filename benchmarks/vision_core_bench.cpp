@@ -44,7 +44,9 @@ void run_ours(benchmark::State& state, cv::Size size) {
   model.freeze();
   MotionSaliency saliency;
   LogPolarSegmenter polar(polar_params());
-  SnapshotSegmenter snapshot(model, s.hand);
+  SnapshotSegmenter::Params sp;
+  sp.em_subsample = 2;  // the EM iterations on every other pixel of every other row
+  SnapshotSegmenter snapshot(model, s.hand, sp);
   const cv::Point2d centre(size.width / 2.0, size.height / 2.0);
   // One frame of the core: the salient point (the frame centre until one is found), the blob
   // there, the snapshot.

@@ -251,7 +251,7 @@ void ratio_pass_dispatch(RatioArgs& a) {
   double gain_num = 0.0, gain_den = 0.0, gain_count = 0.0;
   const Smoother smoother = smoother_for(s.radius);
   smoother.begin(s);
-  long long valid = 0;
+  long long valid = 0, grid_valid = 0;
   for (int y = 0; y < s.height; ++y) {
     smoother.row(s, y);
     const std::size_t row = static_cast<std::size_t>(y) * stride;
@@ -361,6 +361,15 @@ void ratio_pass_dispatch(RatioArgs& a) {
       cv::v_store(out_h + x, ratio_h);
     }
     for (int x = s.width; x < s.stride; ++x) out_b[x] = -1.0f;  // padding: left out as excluded pixels are
+    if (a.grid_step > 1 && y % a.grid_step == 0) {
+      const std::size_t j = static_cast<std::size_t>(y / a.grid_step) * static_cast<std::size_t>(a.grid_stride);
+      for (int i = 0; i < a.grid_width; ++i) {
+        const float lb = out_b[i * a.grid_step];
+        a.grid_b[j + static_cast<std::size_t>(i)] = lb;
+        a.grid_h[j + static_cast<std::size_t>(i)] = out_h[i * a.grid_step];
+        grid_valid += lb >= 0.0f ? 1 : 0;
+      }
+    }
     if (gain_sums) {
       gain_num += cv::v_reduce_sum(num);
       gain_den += cv::v_reduce_sum(den);
@@ -368,6 +377,7 @@ void ratio_pass_dispatch(RatioArgs& a) {
     }
   }
   a.valid = valid;
+  a.grid_valid = grid_valid;
   a.gain_num = gain_num;
   a.gain_den = gain_den;
   a.gain_count = gain_count;
@@ -378,13 +388,14 @@ void ratio_pass_dispatch(RatioArgs& a) {
 template <bool Write, bool Likelihood>
 void em_pass_rows(EmArgs& a) {
   const std::size_t stride = static_cast<std::size_t>(a.stride);
-  const vf lanes = iota();
+  const float pitch = static_cast<float>(a.step);
+  const vf lanes = iota() * splat(pitch), advance = splat(pitch * static_cast<float>(kLanes));
   const vf va = splat(a.a), vwo = splat(a.wo), vwb = splat(a.wb), vwh = splat(a.wh), vwt = splat(a.wt);
   const vf vlogk = splat(a.log_k), vinside = splat(a.inside_q);
   const vf zero = splat(0.0f), one = splat(1.0f), floor = splat(-kLogClamp), floor_ratio = vexp(floor);
   double s0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sb = 0, sh = 0, sum_log = 0, in_mass = 0, in_count = 0;
   for (int y = 0; y < a.height; ++y) {
-    const float dy = static_cast<float>(y) - a.my;
+    const float dy = static_cast<float>(y * a.step) - a.my;
     const vf b2dy = splat(2.0f * a.b * dy), cdy2 = splat(a.c * dy * dy);
     const float* lb_row = a.ratio_b + static_cast<std::size_t>(y) * stride;
     const float* lh_row = a.ratio_h + static_cast<std::size_t>(y) * stride;
@@ -422,7 +433,7 @@ void em_pass_rows(EmArgs& a) {
           for (int i = 0; x + i < a.width; ++i) prob[x + i] = tail[i];
         }
       }
-      dx = dx + splat(static_cast<float>(kLanes));
+      dx = dx + advance;
     }
     const double r0 = cv::v_reduce_sum(acc0), r1 = cv::v_reduce_sum(acc1);
     const double ddy = dy;

@@ -77,6 +77,14 @@ struct RatioArgs {
   float* row_disparity = nullptr;     // scratch: stride floats
   std::uint8_t* row_excluded = nullptr;  // scratch: stride bytes
   long long valid = 0;                // out: pixels not excluded
+  // SnapshotSegmenter::Params::em_subsample = grid_step > 1: ℓ_b, ℓ_h at every grid_step-th
+  // pixel of every grid_step-th row copied into grid planes (rows of grid_stride floats).
+  int grid_step = 1;
+  int grid_width = 0;
+  int grid_stride = 0;
+  float* grid_b = nullptr;
+  float* grid_h = nullptr;
+  long long grid_valid = 0;           // out: grid pixels not excluded
 };
 
 // One E-step over the ratio planes at the object Gaussian (mx, my, Σ⁻¹ = [a b; b c]),
@@ -87,6 +95,7 @@ struct EmArgs {
   int width = 0;
   int height = 0;
   int stride = 0;
+  int step = 1;  // the planes hold every step-th pixel of every step-th row (Params::em_subsample)
   float mx = 0, my = 0, a = 0, b = 0, c = 0, log_k = 0;
   float wb = 0, wh = 0, wo = 0, wt = 0;  // ω_b, ω_h, ω_o and ω_t ℓ_t
   bool likelihood = false;  // sum log Σ_x ω_x ℓ_x

@@ -242,6 +242,7 @@ void SnapshotSegmenter::Params::validate() const {
   check::in_range(initial_extent, 0.01, 10.0, fn, "initial_extent");
   check::in_range(track_inflation, 1.0, 10.0, fn, "track_inflation");
   check::in_range(max_iterations, 1, 1000, fn, "max_iterations");
+  check::in_range(em_subsample, 1, 4, fn, "em_subsample");
   check::in_range(tolerance, 1e-6, 100.0, fn, "tolerance");
   check::in_range(min_object_mass, 0.0, 1e9, fn, "min_object_mass");
   check::in_range(min_extent, 0.1, 1e4, fn, "min_extent");
@@ -293,6 +294,14 @@ void SnapshotSegmenter::ensure_buffers() {
   const std::size_t floats = detail::smoothing_scratch_floats(stride, static_cast<int>(taps_.size()) - 1) +
                              static_cast<std::size_t>(stride) + static_cast<std::size_t>(stride) / 4 + 1;
   scratch_.create(1, static_cast<int>(floats), CV_32FC1);
+  if (params_.em_subsample > 1) {
+    const int s = params_.em_subsample;
+    grid_width_ = (size.width + s - 1) / s;
+    grid_height_ = (size.height + s - 1) / s;
+    grid_stride_ = detail::plane_stride(grid_width_);
+    grid_.create(2 * grid_height_, grid_stride_, CV_32FC1);
+    grid_.setTo(cv::Scalar::all(-1));
+  }
   if (params_.refine_outline) {
     const std::size_t pixels = static_cast<std::size_t>(size.area());
     outline_label_.assign(pixels, 0);
@@ -445,6 +454,13 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   ra.gain_inlier = kGainInlier;
   ra.ratio_b = ratios_.ptr<float>();
   ra.ratio_h = ra.ratio_b + plane;
+  if (params_.em_subsample > 1) {  // the grid G_s of the EM iterations (padding ℓ_b = −1)
+    ra.grid_step = params_.em_subsample;
+    ra.grid_width = grid_width_;
+    ra.grid_stride = grid_stride_;
+    ra.grid_b = grid_.ptr<float>();
+    ra.grid_h = ra.grid_b + static_cast<std::size_t>(grid_height_) * static_cast<std::size_t>(grid_stride_);
+  }
   detail::run_ratio_pass(simd_, ra);
   const long long n = ra.valid;
   const double frame_gain = gain_;  // this frame's g (the outline test reads Ī_u at it)
@@ -452,6 +468,12 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
     gain_ = std::clamp(ra.gain_num / ra.gain_den, kMinGain, kMaxGain);
   }
   const double pixels = static_cast<double>(size.area());
+
+  const int sub = params_.em_subsample;
+  const long long n_grid = sub > 1 ? ra.grid_valid : n;
+  const bool on_grid = sub > 1 && n_grid > 0;
+  const double grid_area = on_grid ? static_cast<double>(sub) * sub : 1.0;  // pixels a grid pixel stands for
+  const long long n_iter = on_grid ? n_grid : n;
 
   // Start of the object's Gaussian and the weights.
   Eigen::Vector2d mean((size.width - 1) * 0.5, (size.height - 1) * 0.5);
@@ -471,12 +493,21 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   const double max_var = std::pow(10.0 * std::max(size.width, size.height), 2);
   cov = clamp_eigenvalues(cov, min_var, max_var);
 
-  const auto configure = [&](detail::EmArgs& e) {
-    e.ratio_b = ra.ratio_b;
-    e.ratio_h = ra.ratio_h;
-    e.width = size.width;
-    e.height = size.height;
-    e.stride = stride;
+  const auto configure = [&](detail::EmArgs& e, bool grid) {
+    if (grid) {
+      e.ratio_b = grid_.ptr<float>();
+      e.ratio_h = e.ratio_b + static_cast<std::size_t>(grid_height_) * static_cast<std::size_t>(grid_stride_);
+      e.width = grid_width_;
+      e.height = grid_height_;
+      e.stride = grid_stride_;
+      e.step = sub;
+    } else {
+      e.ratio_b = ra.ratio_b;
+      e.ratio_h = ra.ratio_h;
+      e.width = size.width;
+      e.height = size.height;
+      e.stride = stride;
+    }
     e.mx = static_cast<float>(mean.x());
     e.my = static_cast<float>(mean.y());
     const double det = cov.determinant();
@@ -499,10 +530,12 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   bool lost = n == 0;
   for (int it = 0; it < params_.max_iterations && !lost; ++it) {
     detail::EmArgs e;
-    configure(e);
+    configure(e, on_grid);
     detail::run_em_pass(simd_, e);  // E-step, eq. (19)
-    if (params_.record_likelihood) out.negative_log_likelihood.push_back(static_cast<double>(n) * log_uniform - e.sum_log);  // eq. (18)
-    if (e.s0 < std::max(params_.min_object_mass, 1e-9)) {
+    if (params_.record_likelihood) {
+      out.negative_log_likelihood.push_back(grid_area * (static_cast<double>(n_iter) * log_uniform - e.sum_log));  // eq. (18)
+    }
+    if (grid_area * e.s0 < std::max(params_.min_object_mass, 1e-9)) {
       lost = true;
       break;
     }
@@ -514,7 +547,7 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
     next = clamp_eigenvalues(next, min_var, max_var);
     MixtureWeights next_w = w;
     if (params_.estimate_weights) {  // eq. (22)
-      const double nn = static_cast<double>(n);
+      const double nn = static_cast<double>(n_iter);
       next_w.object = std::max(e.s0 / nn, kMinWeight);
       next_w.background = std::max(e.sb / nn, kMinWeight);
       next_w.hand = std::max(e.sh / nn, kMinWeight);
@@ -544,7 +577,7 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   out.probability.create(size, CV_32FC1);
   const double k = params_.ellipse_scale;
   detail::EmArgs e;
-  configure(e);
+  configure(e, false);
   e.write = true;
   e.inside_q = static_cast<float>(k * k);
   e.probability = out.probability.ptr<float>();

@@ -4,7 +4,7 @@
 // A background model learned from a few fuzzed frames of a small size (with or without
 // disparity), a hand mixture of fuzzed components, fuzzed Params (weights, outlier density,
 // border, extents, iterations, tolerance, window size, weight estimation, tracking, outline
-// test, lighting gain), then a
+// test, lighting gain, EM grid subsample), then a
 // few frames — fuzzed images of the model's size or another size or type — with fuzzed
 // disparity, exclusion masks and priors (NaN, huge, not symmetric, singular). Contract:
 // InvalidArgument exactly for what segment() documents; otherwise a result whose probability
@@ -58,7 +58,8 @@ bool params_valid(const SnapshotSegmenter::Params& p) {
          in(p.track_inflation, 1.0, 10.0) && p.max_iterations >= 1 && p.max_iterations <= 1000 && in(p.tolerance, 1e-6, 100.0) &&
          in(p.min_object_mass, 0.0, 1e9) && in(p.min_extent, 0.1, 1e4) && in(p.ellipse_scale, 0.1, 10.0) &&
          p.window_size.width >= 8 && p.window_size.height >= 8 && p.window_size.width <= 1024 && p.window_size.height <= 1024 &&
-         p.outline_radius >= 2 && p.outline_radius <= 16 && in(p.outline_tolerance, 0.0, 1.0);
+         p.outline_radius >= 2 && p.outline_radius <= 16 && in(p.outline_tolerance, 0.0, 1.0) && p.em_subsample >= 1 &&
+         p.em_subsample <= 4;
 }
 
 bool prior_valid(const ObjectPrior& p) {
@@ -200,6 +201,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     p.outline_radius = in.count_int(2, 16);
     p.outline_tolerance = in.number(0.0, 1.0);
     p.track_gain = in.boolean();
+    p.em_subsample = in.count_int(1, 4);
   }
   const bool valid = params_valid(p);
   if (valid) p.max_iterations = std::min(p.max_iterations, 60);

@@ -1,6 +1,6 @@
 // After the first frame, SnapshotSegmenter::segment() allocates nothing (both overloads, with
-// disparity, an excluded mask, a prior and the recorded likelihood), by the heap-allocation
-// counter of tests/support.
+// disparity, an excluded mask, a prior, the recorded likelihood, the outline test and the
+// grid of Params::em_subsample), by the heap-allocation counter of tests/support.
 #include "allocation_counter.hpp"
 #include "scene_support.hpp"
 
@@ -36,6 +36,7 @@ TEST(Allocation, SegmentAllocatesNothingAfterTheFirstFrame) {
     sm::SnapshotSegmenter::Params p;
     p.record_likelihood = record;
     p.refine_outline = record;  // the outline test's buffers too
+    p.em_subsample = record ? 2 : 1;  // and the grid of the EM iterations
     sm::SnapshotSegmenter seg(model, sm::test::skin_model(), p);
     sm::Segmentation mine;
     (void)seg.segment(frames[0], disparities[0], excluded);                    // the first frame

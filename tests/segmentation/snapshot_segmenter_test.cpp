@@ -465,6 +465,8 @@ TEST(SnapshotSegmenter, BadInput) {
                     "initial_extent");
   SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.track_inflation = 0.5; })), v, "track_inflation");
   SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.max_iterations = 0; })), v, "max_iterations");
+  SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.em_subsample = 0; })), v, "em_subsample");
+  SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.em_subsample = 5; })), v, "em_subsample");
   SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.tolerance = 0; })), v, "tolerance");
   SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.min_object_mass = -1; })), v, "min_object_mass");
   SM_EXPECT_INVALID(sm::SnapshotSegmenter(model, sm::test::skin_model(), with([](P& p) { p.min_extent = 0; })), v, "min_extent");

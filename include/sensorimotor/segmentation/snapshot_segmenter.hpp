@@ -131,6 +131,16 @@ struct Segmentation {
 /// estimate of one frame is used by the next (the light drifts over seconds); it starts at 1
 /// and reset() sets it back to 1.
 ///
+/// Beyond the paper (Params::em_subsample = s > 1, off by default): the EM iterations read the
+/// grid G_s of every s-th pixel of every s-th row (x, y both multiples of s, ℓ_b and ℓ_h copied
+/// there once per frame) instead of every pixel: eq. (19)–(21) over G_s, eq. (22) with n the
+/// valid pixels of G_s, the object lost when s² Σ_{G_s} r_u < min_object_mass, and the
+/// likelihood entries of those iterations s² times G_s's L. The moments of eq. (20)–(21) are
+/// sample estimates over n / s² pixels (for an object of thousands of pixels their error is far
+/// below a pixel); the final E-step at the returned parameters reads every pixel, so the
+/// probability image, object_mass and fill are eq. (19) at every pixel. It divides the EM's
+/// memory traffic by about s².
+///
 /// The background and hand ratios do not depend on the EM's parameters, so they are computed
 /// once per frame, in one vectorised pass fused with the smoothing (the paper's trick for
 /// 30 Hz); each EM iteration is then one vectorised pass over two float planes. Pixels in the
@@ -177,6 +187,10 @@ class SnapshotSegmenter {
     double track_inflation = 1.5;
     /// EM iterations per frame, in [1, 1000].
     int max_iterations = 30;
+    /// Beyond the paper: s, the EM iterations (eq. 19–22) read every s-th pixel of every s-th
+    /// row (see the class); the final E-step, and so the probability image, object_mass and
+    /// fill, reads every pixel. In [1, 4]; 1 (the default) is the paper.
+    int em_subsample = 1;
     /// Converged when ū moves less than this and Σ̄ changes by less than 2 · tolerance · √λ₁
     /// (Frobenius norm; each σ by about `tolerance`), px, in [1e-6, 100]; and, when weights
     /// are estimated, no ω changes by more than 1e-3.
@@ -269,6 +283,9 @@ class SnapshotSegmenter {
   Eigen::Vector3d border_mean_ = Eigen::Vector3d::Zero();  // h̄ = Σ_k ω_k Ī_k
   // Per-frame planes (rows of the model's stride): ℓ_b, ℓ_h; scratch rows of the fused pass.
   DeepMat ratios_, scratch_;
+  // Params::em_subsample > 1: ℓ_b and ℓ_h at every s-th pixel of every s-th row.
+  DeepMat grid_;
+  int grid_width_ = 0, grid_height_ = 0, grid_stride_ = 0;
   // Params::refine_outline: L, its rows eroded by 5 px, and its 5 × 5 interior (frame size).
   std::vector<std::uint8_t> outline_label_, outline_rows_, outline_interior_;
   Segmentation result_;
