@@ -252,6 +252,7 @@ void ratio_pass_dispatch(RatioArgs& a) {
   const Smoother smoother = smoother_for(s.radius);
   smoother.begin(s);
   long long valid = 0, grid_valid = 0;
+  const int grid_step = a.grid_step;
   for (int y = 0; y < s.height; ++y) {
     smoother.row(s, y);
     const std::size_t row = static_cast<std::size_t>(y) * stride;
@@ -361,14 +362,19 @@ void ratio_pass_dispatch(RatioArgs& a) {
       cv::v_store(out_h + x, ratio_h);
     }
     for (int x = s.width; x < s.stride; ++x) out_b[x] = -1.0f;  // padding: left out as excluded pixels are
-    if (a.grid_step > 1 && y % a.grid_step == 0) {
-      const std::size_t j = static_cast<std::size_t>(y / a.grid_step) * static_cast<std::size_t>(a.grid_stride);
-      for (int i = 0; i < a.grid_width; ++i) {
-        const float lb = out_b[i * a.grid_step];
-        a.grid_b[j + static_cast<std::size_t>(i)] = lb;
-        a.grid_h[j + static_cast<std::size_t>(i)] = out_h[i * a.grid_step];
-        grid_valid += lb >= 0.0f ? 1 : 0;
+    if (grid_step > 1 && y % grid_step == 0) {
+      const std::size_t j = static_cast<std::size_t>(y / grid_step) * static_cast<std::size_t>(a.grid_stride);
+      float* gb = a.grid_b + j;
+      float* gh = a.grid_h + j;
+      const int n = a.grid_width;
+      int kept = 0;
+      for (int i = 0; i < n; ++i) {
+        const float lb = out_b[i * grid_step];
+        gb[i] = lb;
+        gh[i] = out_h[i * grid_step];
+        kept += lb >= 0.0f ? 1 : 0;
       }
+      grid_valid += kept;
     }
     if (gain_sums) {
       gain_num += cv::v_reduce_sum(num);
