@@ -139,7 +139,8 @@ struct Segmentation {
 /// sample estimates over n / s² pixels (for an object of thousands of pixels their error is far
 /// below a pixel); the final E-step at the returned parameters reads every pixel, so the
 /// probability image, object_mass and fill are eq. (19) at every pixel. It divides the EM's
-/// memory traffic by about s².
+/// memory traffic by about s². When G_s holds no valid pixel (all excluded), the iterations
+/// read every pixel.
 ///
 /// The background and hand ratios do not depend on the EM's parameters, so they are computed
 /// once per frame, in one vectorised pass fused with the smoothing (the paper's trick for
