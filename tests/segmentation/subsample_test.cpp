@@ -2,7 +2,7 @@
 // every s-th pixel of every s-th row, the final E-step every pixel. Checked against a naive
 // double EM of eq. (19)–(22) over that grid on the reference ratios (scene_support.hpp), with
 // the final probability against eq. (19) at every pixel, and against the full EM (s = 1) on
-// a painted object.
+// a painted object; a grid with no valid pixel falls back to every pixel.
 #include "scene_support.hpp"
 
 #include <sensorimotor/segmentation.hpp>
@@ -167,4 +167,27 @@ TEST(SnapshotSegmenterSubsample, AgreesWithTheFullEmOnAnObject) {
       EXPECT_GT(sm::test::iou(rb.probability > 0.5f, object), 0.85) << at;
     }
   }
+}
+
+TEST(SnapshotSegmenterSubsample, AnEmptyGridFallsBackToEveryPixel) {
+  // Every grid pixel (x, y even) excluded, the others kept: s = 2 runs the iterations on every
+  // pixel, so its result is that of s = 1 with the same mask.
+  const sm::test::SyntheticScene scene({64, 48}, 9);
+  const sm::BackgroundModel model = sm::test::learn(scene, 5);
+  cv::Mat object;
+  const cv::Mat frame = scene_frame(scene, {30, 22}, 12, 8, 15, object);
+  cv::Mat excluded(scene.size, CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < excluded.rows; y += 2) {
+    for (int x = 0; x < excluded.cols; x += 2) excluded.at<std::uint8_t>(y, x) = 1;
+  }
+  sm::SnapshotSegmenter::Params full, grid;
+  grid.em_subsample = 2;
+  sm::SnapshotSegmenter a(model, sm::test::skin_model(), full), b(model, sm::test::skin_model(), grid);
+  const sm::Segmentation& ra = a.segment(frame, cv::Mat(), excluded);
+  const sm::Segmentation& rb = b.segment(frame, cv::Mat(), excluded);
+  ASSERT_TRUE(ra.found);
+  EXPECT_EQ(ra.iterations, rb.iterations);
+  EXPECT_EQ(ra.mean, rb.mean);
+  EXPECT_EQ(ra.covariance, rb.covariance);
+  EXPECT_EQ(cv::norm(ra.probability, rb.probability, cv::NORM_INF), 0.0);
 }
