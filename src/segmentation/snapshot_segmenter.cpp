@@ -72,28 +72,10 @@ inline cv::v_float32x4 bgrx(const std::uint8_t* c) {
   return cv::v_cvt_f32(cv::v_reinterpret_as_s32(cv::v_load_expand_q(bytes)));
 }
 
-// Bilinear sample of a CV_8UC3 image and a CV_32F image of the same size at (x, y); pixels
-// outside are 0. Interior points (the four taps and the byte after the right ones inside the
-// image) blend the colour one lane per channel, with the arithmetic of the general loop.
-void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colour[3], float& prob) {
-  if (x >= 0.0 && y >= 0.0 && x < bgr.cols - 2.0 && y < bgr.rows - 1.0) {
-    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // floor: x, y >= 0
-    const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-    const float w0 = (1.0f - fx) * (1.0f - fy), w1 = fx * (1.0f - fy), w2 = (1.0f - fx) * fy, w3 = fx * fy;
-    const std::uint8_t* c0 = bgr.data + static_cast<std::size_t>(y0) * bgr.step[0] + 3 * static_cast<std::size_t>(x0);
-    const std::uint8_t* c1 = c0 + bgr.step[0];
-    const float* p0 = reinterpret_cast<const float*>(p.data + static_cast<std::size_t>(y0) * p.step[0]) + x0;
-    const float* p1 = reinterpret_cast<const float*>(reinterpret_cast<const std::uint8_t*>(p0) + p.step[0]);
-    prob = w0 * p0[0] + w1 * p0[1] + w2 * p1[0] + w3 * p1[1];
-    const cv::v_float32x4 blend = cv::v_setall_f32(w0) * bgrx(c0) + cv::v_setall_f32(w1) * bgrx(c0 + 3) +
-                                  cv::v_setall_f32(w2) * bgrx(c1) + cv::v_setall_f32(w3) * bgrx(c1 + 3);
-    alignas(16) float lanes[4];
-    cv::v_store_aligned(lanes, blend);
-    colour[0] = lanes[0];
-    colour[1] = lanes[1];
-    colour[2] = lanes[2];
-    return;
-  }
+// Bilinear sample of a CV_8UC3 image and a CV_32F image of the same size at (x, y), pixels
+// outside 0: the general path, for points whose four taps (and the byte after the right ones)
+// are not all inside the image.
+void sample_border(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colour[3], float& prob) {
   const double fx0 = std::floor(x), fy0 = std::floor(y);
   colour[0] = colour[1] = colour[2] = 0.0f;
   prob = 0.0f;
@@ -110,6 +92,54 @@ void sample(const cv::Mat& bgr, const cv::Mat& p, double x, double y, float colo
     colour[1] += w[k] * c[1];
     colour[2] += w[k] * c[2];
     prob += w[k] * pk;
+  }
+}
+
+// The window of Fig. 5: pixel (i, j) is the bilinear sample of the frame and of P(Θ_o) at
+// ū + (i − (w − 1)/2) e1 + (j − (h − 1)/2) e2 (pixels outside the frame 0), its colour
+// weighted by the sampled P and rounded to bytes. Interior points (the four taps and the byte
+// after the right ones inside the frame) blend the colour one lane per channel, with the
+// arithmetic of the general path.
+void warp_window(const cv::Mat& bgr, const cv::Mat& p, const Eigen::Vector2d& mean, const Eigen::Vector2d& e1,
+                 const Eigen::Vector2d& e2, cv::Mat& window, cv::Mat& window_probability) {
+  const cv::Size win = window.size();
+  const double x_end = bgr.cols - 2.0, y_end = bgr.rows - 1.0;
+  const std::size_t bgr_step = bgr.step[0], p_step = p.step[0];
+  for (int j = 0; j < win.height; ++j) {
+    std::uint8_t* wrow = window.ptr<std::uint8_t>(j);
+    float* prow = window_probability.ptr<float>(j);
+    const double wy = j - 0.5 * (win.height - 1);
+    for (int i = 0; i < win.width; ++i) {
+      const double wx = i - 0.5 * (win.width - 1);
+      const double x = mean.x() + wx * e1.x() + wy * e2.x(), y = mean.y() + wx * e1.y() + wy * e2.y();
+      std::uint8_t* out = wrow + 3 * i;
+      if (x >= 0.0 && y >= 0.0 && x < x_end && y < y_end) {
+        const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // floor: x, y >= 0
+        const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+        const float w0 = (1.0f - fx) * (1.0f - fy), w1 = fx * (1.0f - fy), w2 = (1.0f - fx) * fy, w3 = fx * fy;
+        const std::uint8_t* c0 = bgr.data + static_cast<std::size_t>(y0) * bgr_step + 3 * static_cast<std::size_t>(x0);
+        const std::uint8_t* c1 = c0 + bgr_step;
+        const float* p0 = reinterpret_cast<const float*>(p.data + static_cast<std::size_t>(y0) * p_step) + x0;
+        const float* p1 = reinterpret_cast<const float*>(reinterpret_cast<const std::uint8_t*>(p0) + p_step);
+        const float prob = w0 * p0[0] + w1 * p0[1] + w2 * p1[0] + w3 * p1[1];
+        const cv::v_float32x4 blend = cv::v_setall_f32(w0) * bgrx(c0) + cv::v_setall_f32(w1) * bgrx(c0 + 3) +
+                                      cv::v_setall_f32(w2) * bgrx(c1) + cv::v_setall_f32(w3) * bgrx(c1 + 3);
+        // saturate_cast<uchar>(colour · P) per lane: round to nearest, saturate to [0, 255].
+        const cv::v_int32x4 rounded = cv::v_round(blend * cv::v_setall_f32(prob));
+        const cv::v_int16x8 half = cv::v_pack(rounded, rounded);
+        alignas(16) std::uint8_t bytes[16];
+        cv::v_store_aligned(bytes, cv::v_pack_u(half, half));
+        out[0] = bytes[0];
+        out[1] = bytes[1];
+        out[2] = bytes[2];
+        prow[i] = prob;
+      } else {
+        float colour[3], prob;
+        sample_border(bgr, p, x, y, colour, prob);
+        prow[i] = prob;
+        for (int c = 0; c < 3; ++c) out[c] = cv::saturate_cast<std::uint8_t>(colour[c] * prob);
+      }
+    }
   }
 }
 
@@ -630,19 +660,7 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   out.window_probability.create(win, CV_32FC1);
   const double scale = std::min(win.width / (2.0 * a), b > 0.0 ? win.height / (2.0 * b) : win.height / (2.0 * a));
   const Eigen::Vector2d e1 = ax.e1 / scale, e2 = Eigen::Vector2d(-ax.e1.y(), ax.e1.x()) / scale;
-  for (int j = 0; j < win.height; ++j) {
-    std::uint8_t* wrow = out.window.ptr<std::uint8_t>(j);
-    float* prow = out.window_probability.ptr<float>(j);
-    const double wy = j - 0.5 * (win.height - 1);
-    for (int i = 0; i < win.width; ++i) {
-      const double wx = i - 0.5 * (win.width - 1);
-      const double x = mean.x() + wx * e1.x() + wy * e2.x(), y = mean.y() + wx * e1.y() + wy * e2.y();
-      float colour[3], prob;
-      sample(frame, out.probability, x, y, colour, prob);
-      prow[i] = prob;
-      for (int c = 0; c < 3; ++c) wrow[3 * i + c] = cv::saturate_cast<std::uint8_t>(colour[c] * prob);
-    }
-  }
+  warp_window(frame, out.probability, mean, e1, e2, out.window, out.window_probability);
 
   // Tracking state for the next frame.
   have_previous_ = out.found;
