@@ -46,6 +46,15 @@ class Normal {
   bool have_ = false;
 };
 
+// The segmentation's SIMD paths this CPU has (baseline always).
+inline std::vector<detail::SegmentationSimd> simd_paths() {
+  std::vector<detail::SegmentationSimd> out;
+  for (auto p : {detail::SegmentationSimd::baseline, detail::SegmentationSimd::avx2, detail::SegmentationSimd::avx512}) {
+    if (detail::segmentation_simd_available(p)) out.push_back(p);
+  }
+  return out;
+}
+
 // A textured still background and noisy frames of it.
 struct SyntheticScene {
   cv::Size size{96, 72};

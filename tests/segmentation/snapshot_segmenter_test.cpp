@@ -23,14 +23,6 @@ using sm::test::SyntheticScene;
 
 namespace {
 
-std::vector<sm::detail::SegmentationSimd> paths() {
-  std::vector<sm::detail::SegmentationSimd> out;
-  for (auto p : {sm::detail::SegmentationSimd::baseline, sm::detail::SegmentationSimd::avx2, sm::detail::SegmentationSimd::avx512}) {
-    if (sm::detail::segmentation_simd_available(p)) out.push_back(p);
-  }
-  return out;
-}
-
 // A frame of `scene` with the object (textured ellipse) and the hand (skin disk) painted.
 struct Frame {
   cv::Mat image, object, hand;
@@ -96,7 +88,7 @@ TEST(SnapshotSegmenter, RatiosEqualAPerPixelEvaluationOnEveryPath) {
   for (const double border : {0.0, 0.25}) {
     sm::SnapshotSegmenter::Params p;
     p.hand_border = border;
-    for (const auto path : paths()) {
+    for (const auto path : sm::test::simd_paths()) {
       sm::SnapshotSegmenter seg(model, sm::test::skin_model(), p);
       seg.set_simd(path);
       for (const bool with : {false, true}) {
@@ -125,7 +117,7 @@ TEST(SnapshotSegmenter, PathsAgree) {
   const sm::BackgroundModel model = sm::test::learn(scene, 5);
   const Frame f = make_frame(scene, {40, 30}, 14, 9, -15, 9);
   std::vector<sm::Segmentation> results;
-  for (const auto path : paths()) {
+  for (const auto path : sm::test::simd_paths()) {
     sm::SnapshotSegmenter seg(model, sm::test::skin_model());
     seg.set_simd(path);
     results.push_back(seg.segment(f.image));
@@ -289,7 +281,7 @@ TEST(SnapshotSegmenter, WindowCancelsInPlaneRotationAndScale) {
 TEST(SnapshotSegmenter, WindowIsTheBilinearWarpOfFrameAndProbability) {
   const SyntheticScene scene({120, 90}, 23);
   const sm::BackgroundModel model = sm::test::learn(scene, 6);
-  for (const auto path : paths()) {
+  for (const auto path : sm::test::simd_paths()) {
     sm::SnapshotSegmenter seg(model, sm::test::skin_model());
     seg.set_simd(path);
     for (const cv::Point2d centre : {cv::Point2d(14, 12), cv::Point2d(60, 45), cv::Point2d(108, 80)}) {

@@ -20,14 +20,6 @@ namespace sm = sensorimotor;
 
 namespace {
 
-std::vector<sm::detail::SegmentationSimd> paths() {
-  std::vector<sm::detail::SegmentationSimd> out;
-  for (auto p : {sm::detail::SegmentationSimd::baseline, sm::detail::SegmentationSimd::avx2, sm::detail::SegmentationSimd::avx512}) {
-    if (sm::detail::segmentation_simd_available(p)) out.push_back(p);
-  }
-  return out;
-}
-
 // The object (textured ellipse) and the hand (skin disk) painted on a noisy frame of `scene`.
 cv::Mat scene_frame(const sm::test::SyntheticScene& scene, cv::Point2d centre, double a, double b, double angle, cv::Mat& object) {
   cv::Mat image = scene.background.clone();
@@ -104,7 +96,7 @@ TEST(SnapshotSegmenterSubsample, IterationsAreTheEmOfTheGrid) {
     p.em_subsample = s;
     p.max_iterations = 7;
     p.tolerance = 1e-6;  // all seven iterations run
-    for (const auto path : paths()) {
+    for (const auto path : sm::test::simd_paths()) {
       sm::SnapshotSegmenter seg(model, sm::test::skin_model(), p);
       seg.set_simd(path);
       const sm::Segmentation& out = seg.segment(frame, cv::Mat(), excluded);
