@@ -484,8 +484,9 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   ra.gain_inlier = kGainInlier;
   ra.ratio_b = ratios_.ptr<float>();
   ra.ratio_h = ra.ratio_b + plane;
-  if (params_.em_subsample > 1) {  // the grid G_s of the EM iterations (padding ℓ_b = −1)
-    ra.grid_step = params_.em_subsample;
+  const int sub = params_.em_subsample;
+  if (sub > 1) {  // the grid G_s of the EM iterations (padding ℓ_b = −1)
+    ra.grid_step = sub;
     ra.grid_width = grid_width_;
     ra.grid_stride = grid_stride_;
     ra.grid_b = grid_.ptr<float>();
@@ -499,11 +500,9 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
   }
   const double pixels = static_cast<double>(size.area());
 
-  const int sub = params_.em_subsample;
-  const long long n_grid = sub > 1 ? ra.grid_valid : n;
-  const bool on_grid = sub > 1 && n_grid > 0;
+  const bool on_grid = sub > 1 && ra.grid_valid > 0;
   const double grid_area = on_grid ? static_cast<double>(sub) * sub : 1.0;  // pixels a grid pixel stands for
-  const long long n_iter = on_grid ? n_grid : n;
+  const long long n_iter = on_grid ? ra.grid_valid : n;
 
   // Start of the object's Gaussian and the weights.
   Eigen::Vector2d mean((size.width - 1) * 0.5, (size.height - 1) * 0.5);
@@ -525,8 +524,8 @@ void SnapshotSegmenter::run(const cv::Mat& frame, const cv::Mat& disparity, cons
 
   const auto configure = [&](detail::EmArgs& e, bool grid) {
     if (grid) {
-      e.ratio_b = grid_.ptr<float>();
-      e.ratio_h = e.ratio_b + static_cast<std::size_t>(grid_height_) * static_cast<std::size_t>(grid_stride_);
+      e.ratio_b = ra.grid_b;
+      e.ratio_h = ra.grid_h;
       e.width = grid_width_;
       e.height = grid_height_;
       e.stride = grid_stride_;
